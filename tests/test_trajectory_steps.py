@@ -77,22 +77,78 @@ def test_steady_flux_does_not_depend_on_the_factor():
     assert out[1][1] == pytest.approx(out[0][1], rel=5e-3)
 
 
-@pytest.mark.parametrize("factor", [
-    4.0,
-    pytest.param(3.0, marks=pytest.mark.xfail(strict=True, reason="at a factor of 3 the response to a u* step "
-                                              "is delayed (flux 0.1 s after the step 0.0205 against 0.0273 "
-                                              "kg m-1 s-1); cause not yet known, so the default is 1")),
-])
-def test_response_to_a_step_does_not_depend_on_the_factor(factor):
-    """The flux 0.1 s after a step of u* from 0.4 to 0.5 m/s agrees with one step throughout to 2 %."""
-    out = []
-    for f in (1.0, factor):
-        m = SaltationModel(st.Config.from_dict({"wind": {"shear_velocity": 0.4},
-                                                "trajectory": {"aloft_step_factor": f}}), max_shear_velocity=0.5)
-        m.spin_up(0.4, 30.0)
-        r = m.advance(np.full(int(round(0.1 / m.dt)), 0.5))
-        out.append(r.mass_flux[-1])
-    assert out[1] == pytest.approx(out[0], rel=0.02)
+def _step_response(factor, up=True, delay=0):
+    """Flux 0.1 s after a step of u* between 0.4 and 0.5 m/s (kg m-1 s-1) and the e-folding time (s)
+    of the flux's approach to its new value (linear between steps), after ``delay`` steps more of the
+    steady state."""
+    a, b = (0.4, 0.5) if up else (0.5, 0.4)
+    m = SaltationModel(st.Config.from_dict({"wind": {"shear_velocity": a},
+                                            "trajectory": {"aloft_step_factor": factor}}), max_shear_velocity=0.5)
+    m.spin_up(a, 30.0)
+    assert m.steady_detected
+    if delay:
+        m.advance(np.full(delay, a))
+    q0 = m.mass_flux
+    q = m.advance(np.full(m.steps_for(2.0), b)).mass_flux
+    frac = (q - q0) / (q[-1] - q0)
+    i = int(np.argmax(frac >= 1.0 - math.exp(-1.0)))
+    before = frac[i - 1] if i else 0.0
+    t_e = m.dt * (i + (1.0 - math.exp(-1.0) - before) / (frac[i] - before))
+    return float(q[int(round(0.1 / m.dt)) - 1]), t_e
+
+
+@pytest.mark.parametrize("up", [True, False], ids=["0.4-to-0.5", "0.5-to-0.4"])
+def test_response_to_a_step_does_not_depend_on_the_factor(up):
+    """The response to a step of u* (default sand), with one step throughout: the flux 0.1 s after the
+    step 0.4 -> 0.5 m/s is 0.0275 kg m-1 s-1 and the flux approaches its new value with an e-folding
+    time of 0.184 s (0.126 s down from 0.5 to 0.4, flux 0.0275 after 0.1 s as well). With 3x longer
+    steps aloft both agree to 1 % (before the relaxation's secant was fixed the flux 0.1 s after the
+    step was 0.0205 at a factor of 3: docs/theory.md)."""
+    q1, t1 = _step_response(1.0, up)
+    assert q1 == pytest.approx(0.0275, rel=0.02)
+    assert t1 == pytest.approx(0.184 if up else 0.126, rel=0.05)
+    q3, t3 = _step_response(3.0, up)
+    assert q3 == pytest.approx(q1, rel=0.01)
+    assert t3 == pytest.approx(t1, rel=0.01)
+
+
+def test_response_to_a_step_does_not_depend_on_when_it_comes():
+    """The steady state drifts by ~1e-6 u* and its trajectories are integrated again in bursts (reuse):
+    the response to a u* step must not depend on which step of that drift the u* step falls. With one
+    step throughout, a step 26 steps later than the spin-up's end gave a flux of 0.0205 instead of
+    0.0273 kg m-1 s-1 0.1 s after it (the secant across the change of the imposed stress, and secants
+    over changes smaller than the reuse tolerance, pinned the relaxation factor at its floor)."""
+    q0, t0 = _step_response(1.0)
+    for delay in (26, 72):
+        q, t = _step_response(1.0, delay=delay)
+        assert q == pytest.approx(q0, rel=0.005), delay
+        assert t == pytest.approx(t0, rel=0.01), delay
+
+
+def test_secant_compares_solves_under_the_same_stress():
+    """After a change of the imposed stress the previous solve is redone under the new stress: the same
+    wind as solving that force afresh; before the first solve (NaN) nothing is touched."""
+    from saltation._wind_kernels import fluid_stress_from_force, integrate_profile
+    from saltation.model import _kernels as K
+    from saltation.trajectory import cell_heights
+
+    z = Z
+    dz = cell_heights(z)
+    force = np.where(np.arange(z.size - 1) < 60, 2.0, 0.0)
+    coupling = np.zeros((3, z.size))
+    K.previous_wind_at_new_stress(dz, z, force, 0.3, 1.22, 0.4, np.empty(z.size - 1), np.empty(z.size),
+                                  np.empty(z.size), coupling)
+    tau = np.empty(z.size)
+    u = np.empty(z.size)
+    f = force.copy()
+    fluid_stress_from_force(dz, f, 0.3, tau)
+    integrate_profile(z, tau, 1.22, 0.4, u)
+    np.testing.assert_array_equal(coupling[1], u)
+    np.testing.assert_array_equal(force, np.where(np.arange(z.size - 1) < 60, 2.0, 0.0))  # not modified
+    fresh = np.full((3, z.size), np.nan)
+    K.previous_wind_at_new_stress(dz, z, force, 0.3, 1.22, 0.4, np.empty(z.size - 1), np.empty(z.size),
+                                  np.empty(z.size), fresh)
+    assert np.all(np.isnan(fresh))
 
 
 def test_default_and_range():

@@ -26,6 +26,11 @@ N_DIAG = 8
 N_SCALARS = 15
 #: smallest relaxation factor of the adaptive wind update
 OMEGA_MIN = 0.01
+#: smallest rms change of the candidate wind, in units of the trajectory reuse tolerance times u*,
+#: over which a secant estimates the gain of the wind map (see :func:`adaptive_relaxation`)
+SECANT_REUSE_MULTIPLE = 10.0
+#: the same floor in units of u* alone (with trajectories integrated every step)
+SECANT_FLOOR = 1e-6
 
 
 @njit(cache=True)
@@ -62,6 +67,7 @@ def run_steps(
     """
     nsteps = ustar_series.shape[0]
     nz = z.shape[0]
+    secant_floor = max(SECANT_REUSE_MULTIPLE * reuse_tol, SECANT_FLOOR)
     ncls = w0.shape[0]
     ring = R.shape[1]
     hist_len = hist.shape[0]
@@ -76,6 +82,8 @@ def run_steps(
     todo = np.ones(ncls, dtype=np.bool_)
     f_node = np.zeros(nz - 1)
     f_tmp = np.zeros(nz - 1)
+    tau_ref = np.empty(nz)
+    u_ref = np.empty(nz)
     done = 0
     for i_local in range(nsteps):
         n = int(scal[S_STEP])
@@ -153,6 +161,10 @@ def run_steps(
             u_c[j] = u[j]
         nclip = 0
         for it in range(n_iter):
+            if tau[nz - 1] != tau_b:
+                # the imposed stress changed since the last wind solve: the secant of the
+                # relaxation compares against the previous candidate's wind under today's stress
+                previous_wind_at_new_stress(dz, z, force, tau_b, rho_a, kappa, f_tmp, tau_ref, u_ref, coupling)
             for k in range(ncls):
                 nk = int(hop_time[k] / dt + 0.5)
                 if nk < 1:
@@ -200,7 +212,7 @@ def run_steps(
                 force[c] /= dz[c]
             nclip = fluid_stress_from_force(dz, force, tau_b, tau)
             integrate_profile(z, tau, rho_a, kappa, u_s)
-            omega = adaptive_relaxation(u_c, u_s, coupling, relax, scal[S_OMEGA], ustar)
+            omega = adaptive_relaxation(u_c, u_s, coupling, relax, scal[S_OMEGA], ustar, secant_floor)
             scal[S_OMEGA] = omega
             for j in range(nz):
                 u_c[j] += omega * (u_s[j] - u_c[j])
@@ -286,12 +298,51 @@ def schedule_launch(R, k, n, s, nl, spread):
         R[k, (n + f + 1) % ring] += frac * share
 
 
+@njit(cache=True)
+def previous_wind_at_new_stress(dz, z, force, tau_b, rho_a, kappa, f_work, tau_work, u_work, coupling):
+    """Replace the last solved wind in ``coupling`` by the wind the last body force gives under the stress ``tau_b``.
+
+    The secant of :func:`adaptive_relaxation` estimates how the solved wind
+    responds to the candidate wind. Between two solves the imposed stress
+    may change (a step or a gust of u*): the solved wind then moves with the
+    stress, not with the candidate, and a secant across the change measures
+    the stress's effect divided by the candidate's change, which can be
+    anything (at a step of u* from 0.4 to 0.5 m/s with the wind nearly
+    steady, a gain of 5e6, so that the factor stayed at :data:`OMEGA_MIN` for
+    :data:`OMEGA_MEMORY` steps and the response was delayed by a third).
+    Solving the previous force again under the new stress (O(nz)) makes the
+    two ends of the secant solves of the same map, up to the slow change of
+    the launch rates. Nothing is done before the first solve (NaN in
+    ``coupling``).
+
+    Parameters
+    ----------
+    dz, z : cell heights (nz-1,) and nodes (nz,), m.
+    force : (nz-1,) float64
+        Body force of the last solve, N m-3 (not modified).
+    tau_b : float
+        Imposed stress now, Pa.
+    rho_a, kappa : air density (kg m-3) and von Karman constant.
+    f_work, tau_work, u_work : work arrays (nz-1,), (nz,), (nz,).
+    coupling : see :func:`adaptive_relaxation` (row 1 updated).
+    """
+    if coupling[0, 0] != coupling[0, 0]:
+        return
+    nz = z.shape[0]
+    for c in range(nz - 1):
+        f_work[c] = force[c]
+    fluid_stress_from_force(dz, f_work, tau_b, tau_work)
+    integrate_profile(z, tau_work, rho_a, kappa, u_work)
+    for j in range(nz):
+        coupling[1, j] = u_work[j]
+
+
 #: number of recent steps whose gain estimates bound the relaxation factor
 OMEGA_MEMORY = 16
 
 
 @njit(cache=True)
-def adaptive_relaxation(u_in, u_out, coupling, relax, omega_prev, ustar):
+def adaptive_relaxation(u_in, u_out, coupling, relax, omega_prev, ustar, floor=1e-6):
     """Relaxation factor of the wind update from secant estimates of the wind map's gain.
 
     The wind solve is a map u_s = S(u) of the candidate wind u (through the
@@ -306,8 +357,20 @@ def adaptive_relaxation(u_in, u_out, coupling, relax, omega_prev, ustar):
     is the smallest w_n of the last OMEGA_MEMORY steps, at most ``relax`` and
     at least OMEGA_MIN (the map has kinks where the near-bed wind stalls, and
     one secant can miss the gain). Steps where the candidate hardly changed
-    (rms change below 1e-6 u*: a steady state, where a secant measures
-    round-off) give ``relax``. The memory is finite, so two runs that reach
+    (rms change below ``floor`` u*) give ``relax``: near a steady state a
+    secant measures round-off and, above all, the jumps of a map that is
+    piecewise constant where classes keep their trajectories (a class is
+    integrated again only once its wind has moved by the reuse tolerance,
+    ``trajectory.reuse_tolerance`` u*), so the run passes the floor
+    max(:data:`SECANT_REUSE_MULTIPLE` x that tolerance, :data:`SECANT_FLOOR`),
+    1e-4 by default. A secant over a smaller change gave gains 3-20 times
+    the real one, and these estimates, kept :data:`OMEGA_MEMORY` steps,
+    slowed the response to a step of u* that followed by up to 11 %,
+    depending on which step of the steady state's residual drift the u*
+    step fell. Between two solves the imposed stress may change; the caller
+    then re-solves the previous force under the new stress
+    (:func:`previous_wind_at_new_stress`) so that both ends of the secant
+    belong to the same map. The memory is finite, so two runs that reach
     the same state use the same factors from then on.
 
     Parameters
@@ -324,6 +387,9 @@ def adaptive_relaxation(u_in, u_out, coupling, relax, omega_prev, ustar):
         Factor of the previous update (unused; kept for the record).
     ustar : float
         Imposed u*, m s-1 (scale of a significant change).
+    floor : float
+        Smallest rms change of the candidate wind (in units of ``ustar``)
+        that gives a secant.
 
     Returns
     -------
@@ -339,7 +405,7 @@ def adaptive_relaxation(u_in, u_out, coupling, relax, omega_prev, ustar):
             du = u_in[j] - coupling[0, j]
             num += (u_out[j] - coupling[1, j]) * du
             den += du * du
-        if den > nz * (1e-6 * ustar) ** 2:
+        if den > nz * (floor * ustar) ** 2:
             gain = -num / den
             if gain > 0.0:
                 est = 1.0 / (1.0 + gain)
