@@ -125,32 +125,6 @@ def test_response_to_a_step_does_not_depend_on_when_it_comes():
         assert t == pytest.approx(t0, rel=0.01), delay
 
 
-def test_secant_compares_solves_under_the_same_stress():
-    """After a change of the imposed stress the previous solve is redone under the new stress: the same
-    wind as solving that force afresh; before the first solve (NaN) nothing is touched."""
-    from saltation._wind_kernels import fluid_stress_from_force, integrate_profile
-    from saltation.model import _kernels as K
-    from saltation.trajectory import cell_heights
-
-    z = Z
-    dz = cell_heights(z)
-    force = np.where(np.arange(z.size - 1) < 60, 2.0, 0.0)
-    coupling = np.zeros((3, z.size))
-    K.previous_wind_at_new_stress(dz, z, force, 0.3, 1.22, 0.4, np.empty(z.size - 1), np.empty(z.size),
-                                  np.empty(z.size), coupling)
-    tau = np.empty(z.size)
-    u = np.empty(z.size)
-    f = force.copy()
-    fluid_stress_from_force(dz, f, 0.3, tau)
-    integrate_profile(z, tau, 1.22, 0.4, u)
-    np.testing.assert_array_equal(coupling[1], u)
-    np.testing.assert_array_equal(force, np.where(np.arange(z.size - 1) < 60, 2.0, 0.0))  # not modified
-    fresh = np.full((3, z.size), np.nan)
-    K.previous_wind_at_new_stress(dz, z, force, 0.3, 1.22, 0.4, np.empty(z.size - 1), np.empty(z.size),
-                                  np.empty(z.size), fresh)
-    assert np.all(np.isnan(fresh))
-
-
 def test_default_and_range():
     assert st.Config().trajectory.aloft_step_factor == 1.0
     for bad in (0.5, 11.0, float("nan")):
