@@ -80,13 +80,17 @@ def replacement(p: SplashParameters, speed: np.ndarray, g: float = G, diameter: 
     b = p.rebound_speed_ratio_mean - getattr(p, "rebound_speed_ratio_angle_slope", 0.0) * sin_a
     angle_factor = sin_a ** getattr(p, "ejecta_number_angle_exponent", 0.0)
     w_min = math.sqrt(2.0 * g * diameter)
-    pv = p.rebound_probability_max * (1.0 - np.exp(-v / (p.rebound_probability_scale * s))
+    # thresholds (0 in splash functions without them): no rebound below x_r s, no ejectum below x_t s
+    w_r = v - getattr(p, "rebound_probability_threshold", 0.0) * s
+    pv = p.rebound_probability_max * (1.0 - np.exp(-w_r / (p.rebound_probability_scale * s))
                                       if p.rebound_probability_scale > 0 else 1.0)
+    pv = np.where(w_r > 0, pv, 0.0)
     sigma = p.rebound_speed_ratio_width * v / math.sqrt(2.0)
     e_r = w_min / math.sin(math.radians(p.rebound_angle))
     mean_r = b * v
     frac_r = (1.0 - ndtr((e_r - mean_r) / sigma)) / (1.0 - ndtr(-mean_r / sigma))
-    n_e = p.ejecta_number_coefficient * (v / s) ** p.ejecta_number_exponent * angle_factor
+    w_t = np.maximum(v / s - getattr(p, "ejecta_number_threshold", 0.0), 0.0)
+    n_e = p.ejecta_number_coefficient * w_t ** p.ejecta_number_exponent * angle_factor
     m_e = p.ejection_speed_coefficient * s * (v / s) ** p.ejection_speed_exponent
     e_e = w_min / math.sin(math.radians(p.ejection_angle))
     return pv * frac_r + n_e * np.exp(-e_e / m_e)

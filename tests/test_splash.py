@@ -53,3 +53,30 @@ def test_attribute_roundtrip_and_validation():
         from_attrs(attrs)
     with pytest.raises(InputError, match="rebound_probability_max"):
         sp.with_(rebound_probability_max=1.5)
+
+
+def test_thresholds_default_off_and_exact_above():
+    """x_r = x_t = 0 in every preset and old file; with thresholds, P and N_e are 0 below and shifted above."""
+    from saltation.splash import PRESETS
+
+    for name, make in PRESETS.items():
+        sp = make(9.81, 2.5e-4)
+        if name != "dem3d-250um":
+            assert sp.rebound_probability_threshold == 0.0 and sp.ejecta_number_threshold == 0.0
+    attrs = kok_renno_2009(9.81, 2.5e-4).to_attrs()
+    for k in ("splash_rebound_probability_threshold", "splash_ejecta_number_threshold"):
+        del attrs[k]
+    old = from_attrs(attrs)  # a file written before the thresholds existed
+    assert old.rebound_probability_threshold == 0.0 and old.ejecta_number_threshold == 0.0
+    s = math.sqrt(9.81 * 2.5e-4)
+    sp = kok_renno_2009(9.81, 2.5e-4).with_(rebound_probability_threshold=3.0, ejecta_number_threshold=10.0)
+    p = sp.to_array(9.81, 2.5e-4)
+    assert rebound_probability(2.9 * s, p) == 0.0 and ejecta_number(9.9 * s, 1.0, p) == 0.0
+    v = 1.0
+    assert rebound_probability(v, p) == pytest.approx(0.96 * -math.expm1(-(v - 3 * s) / 1.0), rel=1e-12)
+    assert ejecta_number(v, 1.0, p) == pytest.approx(0.02 * (v / s - 10.0), rel=1e-12)
+    # below both thresholds the impactor stays in the bed and nothing leaves
+    reb, ej, kept = expected_liftoffs(sp, np.array([2.0 * s]), EDGES_W, EDGES_W, 9.81, 2.5e-4)
+    assert reb.sum() == 0.0 and ej.sum() == 0.0 and kept[0] == 1.0
+    with pytest.raises(InputError, match="ejecta_number_threshold"):
+        sp.with_(ejecta_number_threshold=-1.0)

@@ -108,9 +108,12 @@ def test_dem3d_preset_is_the_fit_of_the_shipped_campaign():
 
     ds = xr.load_dataset(data_path("splash_dem3d_250um.nc"))
     assert ds.sizes["impact"] == 192 and ds.attrs["dem_dimensions"] == 3 and ds.attrs["dem_diameter"] == 250e-6
-    fit = fit_splash(ds, 9.81, n_bootstrap=0)
+    fit = fit_splash(ds, 9.81, n_bootstrap=0, thresholds=False)  # fitted before the thresholds existed
     sp = dem3d_250um()
     for k in ATTRIBUTES:
+        if f"{ATTRIBUTES[k]}_ci_low" not in ds.attrs:
+            assert getattr(sp, k) == fit.values[k] == 0.0, k
+            continue
         assert getattr(sp, k) == pytest.approx(fit.values[k], rel=1e-3, abs=1e-9), k
         a = ATTRIBUTES[k]
         assert ds.attrs[f"{a}_ci_low"] <= getattr(sp, k) * (1 + 1e-3) and getattr(sp, k) <= ds.attrs[f"{a}_ci_high"] * (1 + 1e-3)

@@ -122,6 +122,7 @@ def test_fit_attributes_names(fit):
         "splash_rebound_speed_ratio_width", "splash_rebound_angle", "splash_ejecta_number_coefficient",
         "splash_ejecta_number_exponent", "splash_ejection_speed_coefficient", "splash_ejection_speed_exponent",
         "splash_ejection_angle", "splash_rebound_speed_ratio_angle_slope", "splash_ejecta_number_angle_exponent",
+        "splash_rebound_probability_threshold", "splash_ejecta_number_threshold",
     }
 
 
@@ -148,3 +149,57 @@ def test_fitting_does_not_import_the_dem():
     code = f"import sys, saltation.splash.fitting; print(any(m in sys.modules for m in {sim!r}))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert out == "False"
+
+
+#: a campaign with a rebound and an ejection threshold (speeds in sqrt(g D)); 250 um grains, impacts of 0.25-8 m s-1
+TRUE_T = dict(TRUE, rebound_probability_scale=15.0, ejecta_number_coefficient=0.05, ejecta_number_exponent=1.1,
+              rebound_probability_threshold=4.0, ejecta_number_threshold=12.0)
+
+
+def synthetic_thresholds(n_per_speed=240, seed=5, d=250e-6):
+    """Impacts drawn from the family with thresholds: no rebound below x_r, no ejectum below x_t."""
+    rng = np.random.default_rng(seed)
+    s = math.sqrt(G * d)
+    t = TRUE_T
+    V = np.repeat(np.geomspace(0.25, 8.0, 12), n_per_speed)
+    A = np.tile(ANGLES, V.size // 3 + 1)[: V.size]
+    sa = np.sin(np.radians(A))
+    x = V / s
+    wr, wt = x - t["rebound_probability_threshold"], x - t["ejecta_number_threshold"]
+    p = np.where(wr > 0, t["rebound_probability_max"] * -np.expm1(-np.maximum(wr, 0) / t["rebound_probability_scale"]), 0.0)
+    reb = (rng.random(V.size) < p).astype(np.int8)
+    ratio = rng.normal(t["rebound_speed_ratio_mean"] - t["rebound_speed_ratio_angle_slope"] * sa,
+                       t["rebound_speed_ratio_width"] / math.sqrt(2), V.size)
+    mean_n = np.where(wt > 0, t["ejecta_number_coefficient"] * np.maximum(wt, 0) ** t["ejecta_number_exponent"], 0.0)
+    cnt = rng.poisson(mean_n * sa ** t["ejecta_number_angle_exponent"]).astype(np.int32)
+    parent = np.repeat(np.arange(V.size), cnt)
+    es = rng.exponential(t["ejection_speed_coefficient"] * s * x[parent] ** t["ejection_speed_exponent"])
+    return xr.Dataset(
+        {
+            "impact_speed": ("impact", V), "impact_angle": ("impact", A), "bed_index": ("impact", np.zeros(V.size, np.int32)),
+            "rebounded": ("impact", reb), "rebound_speed": ("impact", np.where(reb == 1, ratio * V, np.nan)),
+            "rebound_angle": ("impact", np.where(reb == 1, rng.normal(t["rebound_angle"], 10.0, V.size), np.nan)),
+            "ejecta_count": ("impact", cnt, {"sample_dimension": "ejectum"}),
+            "ejection_speed": ("ejectum", es), "ejection_angle": ("ejectum", rng.normal(t["ejection_angle"], 15.0, es.size)),
+        },
+        attrs={"dem_diameter": d},
+    )
+
+
+def test_fit_recovers_thresholds():
+    ds = synthetic_thresholds()
+    f = fit_splash(ds, G, n_bootstrap=40, seed=2)
+    tol = {"rebound_probability_threshold": 0.15, "ejecta_number_threshold": 0.15, "ejecta_number_exponent": 0.1,
+           "ejecta_number_coefficient": 0.4, "rebound_probability_scale": 0.3, "rebound_probability_max": 0.05}
+    for k, rel in tol.items():
+        assert abs(f.values[k] - TRUE_T[k]) <= rel * TRUE_T[k], (k, f.values[k], TRUE_T[k])
+        if k != "rebound_probability_threshold":  # its interval ends at the truth (3.29-4.01 against 4)
+            assert f.ci_low[k] <= TRUE_T[k] <= f.ci_high[k], (k, f.ci_low[k], f.ci_high[k], TRUE_T[k])
+    # the fitted laws are 0 below their thresholds
+    s = math.sqrt(G * 250e-6)
+    assert f.ejecta_number(0.99 * f.values["ejecta_number_threshold"] * s, 15.0) == 0.0
+    assert f.rebound_probability(0.99 * f.values["rebound_probability_threshold"] * s) == 0.0
+    # without thresholds the same data give a steeper ejecta law that misses the zeros at low speed
+    f0 = fit_splash(ds, G, n_bootstrap=0, thresholds=False)
+    assert f0.values["ejecta_number_threshold"] == 0.0 and f0.values["rebound_probability_threshold"] == 0.0
+    assert f0.values["ejecta_number_exponent"] > TRUE_T["ejecta_number_exponent"] + 0.2

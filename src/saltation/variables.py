@@ -255,6 +255,8 @@ _GLOBAL = [
     _g("splash_ejection_angle", "degree", "mean ejection angle"),
     _g("splash_rebound_speed_ratio_angle_slope", "1", "fall of the mean rebound speed ratio with the sine of the impact angle"),
     _g("splash_ejecta_number_angle_exponent", "1", "ejecta number: exponent of the sine of the impact angle"),
+    _g("splash_rebound_probability_threshold", "1", "impact speed below which no impactor rebounds, in sqrt(g D)"),
+    _g("splash_ejecta_number_threshold", "1", "impact speed below which no grain is ejected, in sqrt(g D)"),
     _g("splash_fit_confidence", "1", "confidence level of the bootstrap intervals"),
     _g("splash_fit_impacts", "1", "impacts in the fit"),
     _g("splash_fit_ejecta", "1", "ejected grains in the fit"),

@@ -2,9 +2,11 @@
 
 For one impact at speed V (m s-1), with s = sqrt(g D):
 
-- rebound probability P(V) = p_max (1 - exp(-V / (v_p s))); v_p = 0 means a
-  constant p_max (it rises with the impact speed towards p_max otherwise, as
-  3-D impacts show: Anderson & Haff 1991, Kok & Renno 2009);
+- rebound probability P(V) = p_max (1 - exp(-(V - V_r) / (v_p s))) above a
+  rebound threshold V_r = x_r s and 0 below it; v_p = 0 means a constant
+  p_max above V_r (it rises with the impact speed towards p_max otherwise, as
+  3-D impacts show: Anderson & Haff 1991, Kok & Renno 2009); x_r = 0
+  (the default) is the form without a threshold;
 - rebound speed distribution exp(-((V0 - b(a) V)/(c V))^2) (Anderson & Haff
   1988, 1990: a Gaussian of mean b V and standard deviation c V/sqrt 2),
   normalised to P(V) over V0 > 0, leaving at the mean rebound angle theta_r;
@@ -12,17 +14,21 @@ For one impact at speed V (m s-1), with s = sqrt(g D):
   Beladjine et al. (2007) measured on 3-D packings, b(a) = b - k_b sin a
   (their e = A - B sin a, with A = 0.87 and B = 0.72 for PVC beads at
   26 m/s), floored at 0;
-- expected ejecta number N_e(V, a) = f (V/s)^n_e (sin a)^n_a (the source's
-  f V_im for n_e = 1, n_a = 0): the ejecta number rises with the impact angle
-  (Beladjine et al. 2007: 9 ejecta at 10 deg, 19-21 at 60-90 deg); sin a is
-  floored at sin 1 deg;
+- expected ejecta number N_e(V, a) = f ((V - V_t)/s)^n_e (sin a)^n_a above an
+  ejection threshold V_t = x_t s and 0 below it (the source's f V_im for
+  n_e = 1, n_a = 0, x_t = 0): an impact whose energy and momentum cannot
+  lift a bed grain out of its pocket and one diameter up ejects nothing, so
+  the ejecta number of a granular bed starts at a threshold speed; the
+  number rises with the impact angle (Beladjine et al. 2007: 9 ejecta at
+  10 deg, 19-21 at 60-90 deg); sin a is floored at sin 1 deg;
 - ejection speed distribution exponential, exp(-V0/m(V)) with mean
   m(V) = h s (V/s)^m_e (the source's exp(-V0/(h V_im)) for m_e = 1), leaving
   at the mean ejection angle theta_e.
 
 With k_b = 0 and n_a = 0 (every published preset, and every fitted file
 written before the angle terms existed) the splash does not depend on the
-impact angle.
+impact angle; with x_r = x_t = 0 (the same presets and files) it has no
+threshold.
 
 The source evaluates each law at the bin centre times the bin width dV0;
 here the law is integrated exactly over each bin (the same function, no
@@ -55,9 +61,12 @@ ATTRIBUTE_NAMES = {
     "ejection_angle": "splash_ejection_angle",
     "rebound_speed_ratio_angle_slope": "splash_rebound_speed_ratio_angle_slope",
     "ejecta_number_angle_exponent": "splash_ejecta_number_angle_exponent",
+    "rebound_probability_threshold": "splash_rebound_probability_threshold",
+    "ejecta_number_threshold": "splash_ejecta_number_threshold",
 }
 #: attributes a fitted file may lack (files written before they existed): value taken when absent
-OPTIONAL_ATTRIBUTES = {"rebound_speed_ratio_angle_slope": 0.0, "ejecta_number_angle_exponent": 0.0}
+OPTIONAL_ATTRIBUTES = {"rebound_speed_ratio_angle_slope": 0.0, "ejecta_number_angle_exponent": 0.0,
+                       "rebound_probability_threshold": 0.0, "ejecta_number_threshold": 0.0}
 
 #: grain diameter of the source's DEM experiments, m (Anderson & Haff 1990)
 SOURCE_DEM_DIAMETER = 1e-3
@@ -104,6 +113,14 @@ class SplashParameters:
         (Beladjine et al. 2007); 0 (default): no angle dependence.
     ejecta_number_angle_exponent : float
         n_a of N_e = f (V/s)^n_e (sin a)^n_a; 0 (default): no angle dependence.
+    rebound_probability_threshold : float
+        x_r, impact speed below which no impactor rebounds, in units of
+        sqrt(g D); P(V) = p_max (1 - exp(-(V/s - x_r) / v_p)) above it.
+        0 (default): no threshold.
+    ejecta_number_threshold : float
+        x_t, impact speed below which no grain is ejected, in units of
+        sqrt(g D); N_e = f (V/s - x_t)^n_e (sin a)^n_a above it. 0 (default):
+        no threshold.
     """
 
     rebound_probability_max: float
@@ -121,6 +138,8 @@ class SplashParameters:
     rebound_spin: float = 0.0
     rebound_speed_ratio_angle_slope: float = 0.0
     ejecta_number_angle_exponent: float = 0.0
+    rebound_probability_threshold: float = 0.0
+    ejecta_number_threshold: float = 0.0
 
     def __post_init__(self) -> None:
         checks = {
@@ -137,6 +156,8 @@ class SplashParameters:
             "rebound_spin": (0.0, 1.0),
             "rebound_speed_ratio_angle_slope": (-2.0, 2.0),
             "ejecta_number_angle_exponent": (-3.0, 3.0),
+            "rebound_probability_threshold": (0.0, 1e3),
+            "ejecta_number_threshold": (0.0, 1e3),
         }
         for key, (lo, hi) in checks.items():
             val = getattr(self, key)
@@ -148,9 +169,9 @@ class SplashParameters:
 
         Returns
         -------
-        (11,) array
+        (13,) array
             p_max, v_p (m s-1), b, c, f, n_e, h, m_e, s = sqrt(g D) (m s-1),
-            k_b, n_a.
+            k_b, n_a, V_r and V_t (m s-1).
         """
         s = math.sqrt(g * diameter)
         return np.array(
@@ -166,6 +187,8 @@ class SplashParameters:
                 s,
                 self.rebound_speed_ratio_angle_slope,
                 self.ejecta_number_angle_exponent,
+                self.rebound_probability_threshold * s,
+                self.ejecta_number_threshold * s,
             ],
             dtype=np.float64,
         )

@@ -4,9 +4,10 @@ Works from the Dataset alone (the variables of docs/outputs.md written by
 ``saltation splash``), never from the DEM itself. With ``s = sqrt(g D)`` and
 ``x = V / s`` for an impact at speed V (m s-1), the family is
 
-- rebound probability ``P(V) = p_max (1 - exp(-x / v_p))`` (``v_p = 0``:
-  constant ``p_max``), fitted by maximum likelihood to the 0/1
-  ``rebounded`` of every impact;
+- rebound probability ``P(V) = p_max (1 - exp(-(x - x_r) / v_p))`` above a
+  rebound threshold ``x_r`` and 0 below it (``v_p = 0``: constant
+  ``p_max``), fitted by maximum likelihood to the 0/1 ``rebounded`` of every
+  impact;
 - rebound speed ratio ``V0 / V`` Gaussian-like,
   ``exp(-((V0 - b(a) V) / (c V))^2)`` with ``b(a) = b - k_b sin a`` for an
   impact at angle ``a`` from the horizontal (Beladjine et al. 2007): ``b``
@@ -15,10 +16,15 @@ Works from the Dataset alone (the variables of docs/outputs.md written by
   maximum-likelihood values of a Gaussian of constant width); with a single
   impact angle ``k_b = 0`` and ``b`` is the mean ratio; ``theta_r`` the mean
   rebound angle (degrees);
-- expected ejecta number ``N_e = f x^n_e (sin a)^n_a``, by Poisson maximum
-  likelihood on ``ejecta_count`` (a log-linear model in ``ln x`` and
-  ``ln sin a`` fitted by iteratively reweighted least squares; ``n_a = 0``
-  with a single impact angle, ``n_e = 0`` with a single speed);
+- expected ejecta number ``N_e = f (x - x_t)^n_e (sin a)^n_a`` above an
+  ejection threshold ``x_t`` and 0 below it, by Poisson maximum likelihood
+  on ``ejecta_count`` (a log-linear model in ``ln(x - x_t)`` and
+  ``ln sin a`` fitted by iteratively reweighted least squares, ``x_t`` by
+  its profile likelihood; ``n_a = 0`` with a single impact angle,
+  ``n_e = 0`` with a single speed);
+- the thresholds ``x_r`` and ``x_t`` are bounded by the lowest speed at
+  which a grain rebounded or was ejected and are 0 where the likelihood is
+  largest without them (``thresholds=False`` fixes them at 0);
 - ejection speed exponential with mean ``h s x^m_e``, by exponential maximum
   likelihood on ``ejection_speed`` with the impact speed of each ejectum's
   parent impact (gamma-family log-linear model with unit shape); ``theta_e``
@@ -77,6 +83,8 @@ class FitResult:
         Bootstrap replicates.
     seed : int
         Bootstrap seed.
+    thresholds : bool
+        Whether the rebound and ejection thresholds were fitted.
     """
 
     values: dict[str, float]
@@ -90,6 +98,7 @@ class FitResult:
     n_bootstrap: int = 0
     seed: int = 0
     samples: np.ndarray | None = field(default=None, repr=False)
+    thresholds: bool = False
 
     @property
     def scale_speed(self) -> float:
@@ -99,7 +108,8 @@ class FitResult:
     def rebound_probability(self, speed):
         """P(V) for impact speeds ``speed`` (m s-1)."""
         x = np.asarray(speed, dtype=float) / self.scale_speed
-        return _p_rebound(x, self.values["rebound_probability_max"], self.values["rebound_probability_scale"])
+        return _p_rebound(x, self.values["rebound_probability_max"], self.values["rebound_probability_scale"],
+                          self.values.get("rebound_probability_threshold", 0.0))
 
     def _sin(self, angle, key: str):
         if angle is None:
@@ -110,8 +120,9 @@ class FitResult:
 
     def ejecta_number(self, speed, angle=None):
         """Expected ejecta per impact at ``speed`` (m s-1) and impact ``angle`` (degrees from the horizontal)."""
-        x = np.asarray(speed, dtype=float) / self.scale_speed
-        n = self.values["ejecta_number_coefficient"] * x ** self.values["ejecta_number_exponent"]
+        x = np.asarray(speed, dtype=float) / self.scale_speed - self.values.get("ejecta_number_threshold", 0.0)
+        n = np.where(x > 0, self.values["ejecta_number_coefficient"] * np.maximum(x, 0.0) ** self.values["ejecta_number_exponent"],
+                     0.0)
         na = self.values.get("ejecta_number_angle_exponent", 0.0)
         return n * self._sin(angle, "ejecta_number_angle_exponent") ** na if na else n
 
@@ -129,37 +140,54 @@ class FitResult:
 
 
 # ------------------------------------------------------------------ estimators
-def _p_rebound(x, pmax, vp):
-    x = np.asarray(x, dtype=float)
+#: intervals of the grid on which a threshold is first searched, between 0 and the lowest speed of a rebound or ejectum
+THRESHOLD_GRID = 20
+
+
+def _p_rebound(x, pmax, vp, xr=0.0):
+    x = np.asarray(x, dtype=float) - xr
     if vp <= 0.0:
-        return np.full_like(x, pmax)
-    return pmax * (1.0 - np.exp(-x / vp))
+        p = np.full_like(x, pmax)
+    else:
+        p = pmax * (1.0 - np.exp(-x / vp))
+    return np.where(x > 0, p, 0.0) if xr > 0 else p
 
 
 def fit_rebound_probability(
-    x: np.ndarray, rebounded: np.ndarray, start: tuple[float, float] | None = None
-) -> tuple[float, float]:
+    x: np.ndarray, rebounded: np.ndarray, start: tuple[float, ...] | None = None, threshold: bool = False
+) -> tuple[float, ...]:
     """Maximum-likelihood (p_max, v_p) of ``P = p_max (1 - exp(-x / v_p))`` for 0/1 outcomes at scaled speeds ``x``.
 
     The likelihood is evaluated on the outcomes grouped by speed, first on a
     grid of (p_max, v_p) (v_p = 0, the constant model, included), then
     refined by a bounded Nelder-Mead search; ``start`` is accepted for
     symmetry with other estimators and only adds one more starting point.
+
+    With ``threshold`` the model is ``P = p_max (1 - exp(-(x - x_r) / v_p))``
+    above a rebound threshold ``x_r >= 0`` and 0 below it, and
+    (p_max, v_p, x_r) is returned: ``x_r`` is searched on a grid from 0 up to
+    the lowest speed at which a grain rebounded, then refined with the other
+    two where the grid's best threshold is above 0; ``x_r = 0`` (the
+    threshold-free fit, exactly) where the data do not favour a threshold.
     """
     y = np.asarray(rebounded, dtype=float)
     x = np.asarray(x, dtype=float)
+    nan = (float("nan"),) * (3 if threshold else 2)
     if y.size == 0:
-        return float("nan"), float("nan")
+        return nan
     ux, inv = np.unique(x, return_inverse=True)
     nk = np.bincount(inv).astype(float)
     kk = np.bincount(inv, weights=y)
     eps = 1e-12
     if kk.sum() == nk.sum():
-        return 1.0, 0.0
+        return (1.0, 0.0, 0.0) if threshold else (1.0, 0.0)
 
-    def nll_grid(pm, vp):
-        q = np.where(vp[..., None] > 0, -np.expm1(-ux / np.where(vp > 0, vp, 1.0)[..., None]), 1.0)
+    def nll_grid(pm, vp, xr=0.0):
+        w = ux - xr
+        q = np.where(vp[..., None] > 0, -np.expm1(-w / np.where(vp > 0, vp, 1.0)[..., None]), 1.0)
         pr = np.clip(pm[..., None] * q, eps, 1 - eps)
+        if xr > 0.0:
+            pr = np.where(w > 0, pr, eps)
         return -np.sum(kk * np.log(pr) + (nk - kk) * np.log1p(-pr), axis=-1)
 
     xs = float(np.median(ux))
@@ -168,31 +196,46 @@ def fit_rebound_probability(
     P, VP = np.meshgrid(pms, vps, indexing="ij")
     L = nll_grid(P, VP)
     i, j = np.unravel_index(np.argmin(L), L.shape)
-    best = (float(L[i, j]), float(pms[i]), float(vps[j]))
-    x0s = [(best[1], best[2])]
+    best = (float(L[i, j]), float(pms[i]), float(vps[j]), 0.0)
+    x_hi = float(ux[kk > 0].min()) if kk.any() else 0.0  # no threshold at or above the lowest speed of a rebound
+    if threshold and x_hi > 0.0:
+        for xr in x_hi * np.linspace(0.0, 1.0, THRESHOLD_GRID + 1)[1:-1]:
+            L = nll_grid(P, VP, xr)
+            i, j = np.unravel_index(np.argmin(L), L.shape)
+            if L[i, j] < best[0]:
+                best = (float(L[i, j]), float(pms[i]), float(vps[j]), float(xr))
+    x0s = [best[1:]]
     if start is not None and all(math.isfinite(v) for v in start):
-        x0s.append((float(start[0]), float(start[1])))
+        x0 = tuple(float(v) for v in start[:3]) + (0.0,) * (3 - len(start[:3]))
+        if (x0[2] > 0.0) == (best[3] > 0.0):
+            x0s.append(x0)
 
     from scipy.optimize import minimize  # here: a run that only reads a fitted file need not load scipy.optimize
 
     def f(th):
-        return float(nll_grid(np.array(th[0]), np.array(th[1])))
+        return float(nll_grid(np.array(th[0]), np.array(th[1]), float(th[2]) if len(th) > 2 else 0.0))
 
     vmax = 1e3 * xs
     for x0 in x0s:
         if x0[1] <= 0.0:
             continue
-        r = minimize(f, x0=[min(max(x0[0], 1e-6), 1.0), x0[1]], method="Nelder-Mead", bounds=[(1e-6, 1.0), (0.0, vmax)],
-                     options={"xatol": 1e-7, "fatol": 1e-10, "maxiter": 400})
+        if best[3] > 0.0:  # the grid put the threshold above 0: refine all three
+            r = minimize(f, x0=[min(max(x0[0], 1e-6), 1.0), x0[1], min(max(x0[2], 0.0), x_hi)], method="Nelder-Mead",
+                         bounds=[(1e-6, 1.0), (0.0, vmax), (0.0, x_hi)], options={"xatol": 1e-7, "fatol": 1e-10, "maxiter": 800})
+            th = (float(r.x[0]), float(r.x[1]), float(r.x[2]))
+        else:
+            r = minimize(f, x0=[min(max(x0[0], 1e-6), 1.0), x0[1]], method="Nelder-Mead", bounds=[(1e-6, 1.0), (0.0, vmax)],
+                         options={"xatol": 1e-7, "fatol": 1e-10, "maxiter": 400})
+            th = (float(r.x[0]), float(r.x[1]), 0.0)
         if r.fun < best[0]:
-            best = (float(r.fun), float(r.x[0]), float(r.x[1]))
-    _, pm, vp = best
+            best = (float(r.fun),) + th
+    _, pm, vp, xr = best
     # the constant model in closed form
     pc = float(kk.sum() / nk.sum())
     lc = f((pc, 0.0))
     if lc <= best[0] + 1e-9:
-        return pc, 0.0
-    return pm, vp
+        pm, vp, xr = pc, 0.0, 0.0
+    return (pm, vp, xr) if threshold else (pm, vp)
 
 
 def _loglinear_irls(x: np.ndarray, y: np.ndarray, family: str, iters: int = 50, *more: np.ndarray) -> tuple[float, ...]:
@@ -225,24 +268,76 @@ def fit_power_law_counts(x: np.ndarray, counts: np.ndarray) -> tuple[float, floa
     return f, ne
 
 
-def fit_counts(x: np.ndarray, sin_a: np.ndarray, counts: np.ndarray) -> tuple[float, float, float]:
-    """Poisson maximum-likelihood (f, n_e, n_a) of ``E[N] = f x^n_e (sin a)^n_a``.
-
-    ``n_e = 0`` where all impacts share one speed and ``n_a = 0`` where they
-    share one angle (the term is not identified).
-    """
-    y = np.asarray(counts, dtype=float)
-    x = np.asarray(x, dtype=float)
-    sa = np.asarray(sin_a, dtype=float)
-    if y.size == 0 or y.sum() == 0:
-        return 0.0, 0.0, 0.0
-    vx, va = np.unique(x).size > 1, np.unique(sa).size > 1
+def _counts_once(x, sa, y, vx, va):
     if not vx and not va:
         return float(y.mean()), 0.0, 0.0
     if vx and va:
         return _loglinear_irls(x, y, "poisson", 50, sa)
     f, k = _loglinear_irls(x if vx else sa, y, "poisson")
     return (f, k, 0.0) if vx else (f, 0.0, k)
+
+
+def _poisson_nll(y, mu) -> float:
+    mu = np.maximum(mu, 1e-300)
+    return float(np.sum(mu - y * np.log(mu)))
+
+
+def fit_counts(x: np.ndarray, sin_a: np.ndarray, counts: np.ndarray, threshold: bool = False) -> tuple[float, ...]:
+    """Poisson maximum-likelihood (f, n_e, n_a) of ``E[N] = f x^n_e (sin a)^n_a``.
+
+    ``n_e = 0`` where all impacts share one speed and ``n_a = 0`` where they
+    share one angle (the term is not identified).
+
+    With ``threshold`` the model is ``E[N] = f (x - x_t)^n_e (sin a)^n_a``
+    above an ejection threshold ``x_t >= 0`` and 0 below it, and
+    (f, n_e, n_a, x_t) is returned: the profile likelihood of ``x_t`` (the
+    log-linear fit in ``ln(x - x_t)`` at each ``x_t``) is searched on a grid
+    from 0 up to the lowest speed at which a grain was ejected and refined
+    by a bounded scalar search; ``x_t = 0`` gives exactly the fit without a
+    threshold. Needs at least three distinct speeds (else ``x_t = 0``).
+    """
+    y = np.asarray(counts, dtype=float)
+    x = np.asarray(x, dtype=float)
+    sa = np.asarray(sin_a, dtype=float)
+    if y.size == 0 or y.sum() == 0:
+        return (0.0, 0.0, 0.0, 0.0) if threshold else (0.0, 0.0, 0.0)
+    ux = np.unique(x)
+    vx, va = ux.size > 1, np.unique(sa).size > 1
+    base = _counts_once(x, sa, y, vx, va)
+    if not threshold:
+        return base
+    if ux.size < 3:
+        return base + (0.0,)
+    x_hi = float(x[y > 0].min())
+
+    def profile(xt: float):
+        keep = x > xt
+        w = x[keep] - xt
+        sk, yk = sa[keep], y[keep]
+        vxk = np.unique(w).size > 1
+        f, ne, na = _counts_once(w, sk, yk, vxk, va and np.unique(sk).size > 1)
+        mu = f * w**ne * sk**na
+        return _poisson_nll(yk, mu), (f, ne, na)
+
+    best_l, best_p = _poisson_nll(y, base[0] * x ** base[1] * sa ** base[2]), base
+    best_t = 0.0
+    grid = x_hi * np.linspace(0.0, 1.0, THRESHOLD_GRID + 1)[1:-1]
+    ls = []
+    for xt in grid:
+        l_, p_ = profile(float(xt))
+        ls.append(l_)
+        if l_ < best_l:
+            best_l, best_p, best_t = l_, p_, float(xt)
+    if best_t > 0.0:
+        from scipy.optimize import minimize_scalar
+
+        step = float(grid[1] - grid[0])
+        lo, hi = max(best_t - step, 0.0), min(best_t + step, x_hi * (1.0 - 1e-9))
+        r = minimize_scalar(lambda t: profile(float(t))[0], bounds=(lo, hi), method="bounded", options={"xatol": 1e-6 * x_hi})
+        if r.fun < best_l:
+            best_l, best_t = float(r.fun), float(r.x)
+            best_p = profile(best_t)[1]
+    return tuple(best_p) + (best_t,)
 
 
 def fit_rebound_ratio(ratio: np.ndarray, sin_a: np.ndarray) -> tuple[float, float, float]:
@@ -274,16 +369,21 @@ def fit_exponential_mean(x: np.ndarray, speeds: np.ndarray) -> tuple[float, floa
 
 
 # ------------------------------------------------------------------------ fit
-def _fit_once(xi, sin_i, reb, ratio, rang, cnt, xe, ve, ang_e, start=None) -> np.ndarray:
-    pm, vp = fit_rebound_probability(xi, reb, start)
+def _fit_once(xi, sin_i, reb, ratio, rang, cnt, xe, ve, ang_e, start=None, thresholds: bool = True) -> np.ndarray:
+    if thresholds:
+        pm, vp, xr = fit_rebound_probability(xi, reb, start, threshold=True)
+        f, ne, na, xt = fit_counts(xi, sin_i, cnt, threshold=True)
+    else:
+        pm, vp = fit_rebound_probability(xi, reb, start)
+        f, ne, na = fit_counts(xi, sin_i, cnt)
+        xr = xt = 0.0
     ok = reb > 0
     b, kb, c = fit_rebound_ratio(ratio[ok], sin_i[ok])
     tr = float(np.mean(rang[ok])) if ok.any() else float("nan")
-    f, ne, na = fit_counts(xi, sin_i, cnt)
     h, me = fit_exponential_mean(xe, ve)
     te = float(np.mean(ang_e)) if ang_e.size else float("nan")
     # in the order of ATTRIBUTES
-    return np.array([pm, vp, b, c, tr, f, ne, h, me, te, kb, na])
+    return np.array([pm, vp, b, c, tr, f, ne, h, me, te, kb, na, xr, xt])
 
 
 def _diameter(ds: xr.Dataset, diameter: float | None) -> float:
@@ -303,6 +403,7 @@ def fit_splash(
     n_bootstrap: int = 200,
     seed: int = 0,
     confidence: float = 0.95,
+    thresholds: bool = True,
 ) -> FitResult:
     """Fit the splash family to a campaign Dataset.
 
@@ -322,6 +423,11 @@ def fit_splash(
         Seed of the bootstrap generator.
     confidence : float
         Confidence level (default 0.95).
+    thresholds : bool
+        Fit the rebound and ejection thresholds x_r and x_t (default); both
+        are 0 where the likelihood is largest without them. ``False`` fits
+        the family without thresholds (x_r = x_t = 0), as versions before
+        they existed did.
 
     Returns
     -------
@@ -366,10 +472,11 @@ def fit_splash(
             offs = np.repeat(starts[idx] - np.concatenate([[0], np.cumsum(c)[:-1]]), c) + np.arange(tot)
         else:
             offs = np.zeros(0, dtype=np.int64)
-        return _fit_once(xi[idx], sin_i[idx], reb[idx], ratio[idx], rang[idx], c, xe_all[offs], es[offs] / s, ea[offs], start)
+        return _fit_once(xi[idx], sin_i[idx], reb[idx], ratio[idx], rang[idx], c, xe_all[offs], es[offs] / s, ea[offs], start,
+                         thresholds)
 
-    point = _fit_once(xi, sin_i, reb, ratio, rang, cnt, xe_all, es / s, ea)
-    start = (float(point[0]), float(point[1]))
+    point = _fit_once(xi, sin_i, reb, ratio, rang, cnt, xe_all, es / s, ea, None, thresholds)
+    start = (float(point[0]), float(point[1]), float(point[12]))
     names = list(ATTRIBUTES)
     lo = {k: float("nan") for k in names}
     hi = {k: float("nan") for k in names}
@@ -402,6 +509,7 @@ def fit_splash(
         n_bootstrap=int(n_bootstrap),
         seed=int(seed),
         samples=samples,
+        thresholds=bool(thresholds),
     )
 
 
@@ -425,7 +533,8 @@ def fit_attributes(result: FitResult) -> dict:
     out["splash_fit_confidence"] = float(result.confidence)
     out["splash_fit_method"] = (
         "maximum likelihood (Bernoulli rebound probability, Poisson ejecta number in impact speed and sine of the "
-        "impact angle, exponential ejection speed; rebound speed ratio Gaussian with a mean linear in the sine of "
+        "impact angle, " + ("each above a threshold impact speed, " if result.thresholds else "")
+        + "exponential ejection speed; rebound speed ratio Gaussian with a mean linear in the sine of "
         f"the impact angle); {100 * result.confidence:g}% percentile bootstrap over "
         f"impacts within (speed, angle) groups, {result.n_bootstrap} replicates, seed {result.seed}"
     )
