@@ -14,7 +14,8 @@ Writes the table between the ``<!-- chain-table:start -->`` and
 ``docs/make_validation.py`` keeps) and ``docs/chain-table.json``.
 
 Run: ``python docs/make_chain_table.py`` (about 5 min on one core);
-``--docs-only`` rewrites the table from ``docs/chain-table.json``.
+``--docs-only`` rewrites the table from ``docs/chain-table.json``;
+``--only TEXT`` recomputes only the rows whose label contains TEXT.
 """
 
 from __future__ import annotations
@@ -50,12 +51,14 @@ def columns(folder: Path) -> list[tuple[str, dict]]:
     ]
 
 
-def compute() -> dict:
-    """Steady layers and thresholds of every splash (SI units)."""
+def compute(only: str | None = None) -> dict:
+    """Steady layers and thresholds of every splash (SI units); ``only``: the rows whose label contains it."""
     out: dict = {}
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         for label, over in columns(Path(tmp)):
+            if only is not None and only not in label:
+                continue
             runs = [mv.steady(over, DIAMETER, u) for u in USTARS]
             hy = hysteresis(st.Config.from_dict(mv._merge({"grain": {"diameter": DIAMETER}}, over)))
             out[label] = {
@@ -116,9 +119,18 @@ def write(res: dict) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--docs-only", action="store_true", help="rewrite the table from docs/chain-table.json")
+    ap.add_argument("--only", default=None, help="recompute only the rows whose label contains this text, "
+                    "keeping the others of docs/chain-table.json (e.g. --only dem3d)")
     args = ap.parse_args()
     if args.docs_only:
         res = json.loads(RESULTS.read_text())
+    elif args.only:
+        old = json.loads(RESULTS.read_text())
+        new = compute(args.only)
+        if not new:
+            raise SystemExit(f"--only {args.only!r}: no row of the table has it in its label")
+        res = {**old, **new}  # the rows keep their order
+        RESULTS.write_text(json.dumps(res, indent=1))
     else:
         res = compute()
         RESULTS.write_text(json.dumps(res, indent=1))
