@@ -38,6 +38,7 @@ from saltation.config import SPLASH_MODELS  # noqa: E402
 from saltation.data import read_csv  # noqa: E402
 from saltation.experiments.hysteresis import hysteresis  # noqa: E402
 from saltation.experiments.response import step_response  # noqa: E402
+from saltation.model.run import flux_decay_height  # noqa: E402
 from saltation.physics import fluxlaws as FL  # noqa: E402
 from saltation.physics.drag import terminal_velocity  # noqa: E402
 from saltation.splash import SplashParameters  # noqa: E402
@@ -66,6 +67,17 @@ def _splash_file(params: SplashParameters, folder: Path) -> str:
     path = folder / f"{params.name}.nc"
     xr.Dataset(attrs=params.to_attrs()).to_netcdf(path)
     return str(path)
+
+
+#: the field campaigns of the shipped profiles, as cited in the text
+CITE = {"Namikas2003": "Namikas (2003)", "Greeley1996": "Greeley et al. (1996)"}
+
+#: groups of the verdict table: the three quantities of the aim, then every other measured invariant
+FLUX, HMAG, HDEP, WIND, OTHER = ("flux", "e-folding height, magnitude", "e-folding height, u*-dependence",
+                                 "near-bed wind", "other measured invariants")
+AIM = (FLUX, HMAG, HDEP, WIND)
+#: a comparison passes when model / measured lies within this fraction of 1
+WITHIN = 0.2
 
 
 def choices(folder: Path) -> list[tuple[str, dict]]:
@@ -116,6 +128,88 @@ def steady(over: dict, diameter: float, ustar: float) -> dict[str, float]:
         "tau": a["steady_bed_shear_stress"] / a["fluid_threshold_stress"], "steady": a["steady_state"],
         "spinup": a["spinup_time"], "z": z, "qz": q, "uz": u,
     }
+
+
+def decay_height_at(z: np.ndarray, q: np.ndarray, heights: np.ndarray) -> float:
+    """Flux e-folding height (m) of a model profile seen by traps at ``heights`` (m).
+
+    The model's cell-average mass-flux density ``q`` (kg m-2 s-1, cell
+    centres ``z``, m) is interpolated in ln q to the trap heights (zero above
+    the highest grain), and the package's one estimator,
+    :func:`saltation.model.run.flux_decay_height`, is applied to it exactly
+    as to the measured profile: a least-squares fit of ln q over the traps
+    from the peak down to 1 % of it.
+    """
+    ok = q > 0
+    qt = np.exp(np.interp(heights, z[ok], np.log(q[ok]), right=-np.inf))
+    return flux_decay_height(np.asarray(heights, dtype=float), qt)
+
+
+def field_profiles(prof: dict) -> list[dict]:
+    """The measured runs of the shipped flux profiles: source, run, u* (m/s), trap heights (m), q (kg m-2 s-1), h (m)."""
+    runs = []
+    for src in dict.fromkeys(prof["source"]):
+        for run in dict.fromkeys(prof["run"][prof["source"] == src]):
+            sel = (prof["source"] == src) & (prof["run"] == run)
+            z, q = prof["z_m"][sel], prof["q_kgm2s"][sel]
+            runs.append({"source": src, "run": run, "ustar": float(prof["ustar_ms"][sel][0]),
+                         "d50_mm": float(prof["d50_mm"][sel][0]), "z": z, "q": q, "h": flux_decay_height(z, q)})
+    return runs
+
+
+def passes(value: float) -> bool | None:
+    """Whether a ratio model / measured lies within :data:`WITHIN` of 1 (None when not measured)."""
+    if not np.isfinite(value):
+        return None
+    return abs(value - 1.0) <= WITHIN
+
+
+def aim_distance(rows: list[tuple[str, str, dict[str, float]]], groups: dict[str, str], lab: str) -> float:
+    """log-RMS factor exp(rms(ln ratio)) over the aim's rows of column ``lab`` (1: every row exact)."""
+    v = np.array([vals[lab] for name, _, vals in rows if groups[name] in AIM and np.isfinite(vals[lab])])
+    return float(np.exp(np.sqrt(np.mean(np.log(v) ** 2))))
+
+
+def verdict(rows: list[tuple[str, str, dict[str, float]]], groups: dict[str, str],
+            labels: list[str]) -> tuple[str, str, dict[str, bool]]:
+    """The verdict table (markdown), one line per column and whether each column meets the aim, from ``rows``.
+
+    Each comparison is "yes" when its ratio lies within :data:`WITHIN` of 1;
+    a group (flux, e-folding height magnitude and u*-dependence, near-bed
+    wind, the other invariants) passes when every comparison in it does; the
+    aim when the four groups of :data:`AIM` do. A comparison not made for a
+    column (the thresholds of the optional-force columns) counts for neither.
+    """
+    yn = {True: "yes", False: "no", None: "—"}
+    out = ["| comparison | quantity | " + " | ".join(labels) + " |", "|---|---|" + "---|" * len(labels)]
+    order = (*AIM, OTHER)
+    for name, _, vals in sorted(rows, key=lambda r: order.index(groups[r[0]])):
+        out.append(f"| {name} | {groups[name]} | " + " | ".join(yn[passes(vals[lab])] for lab in labels) + " |")
+
+    def group_ok(group: str, lab: str) -> bool:
+        return all(passes(v[lab]) is not False for n, _, v in rows if groups[n] == group)
+
+    for group in (*AIM, OTHER):
+        out.append(f"| **{group}: every row** | | " + " | ".join(yn[group_ok(group, lab)] for lab in labels) + " |")
+    aim = {lab: all(group_ok(g, lab) for g in AIM) for lab in labels}
+    every = {lab: aim[lab] and group_ok(OTHER, lab) for lab in labels}
+    out.append("| **the aim: flux, e-folding height and near-bed wind** | | "
+               + " | ".join(f"**{yn[aim[lab]]}**" for lab in labels) + " |")
+    out.append("| **every measured invariant** | | " + " | ".join(yn[every[lab]] for lab in labels) + " |")
+    out.append("| the aim's rows within {:.0%} | | ".format(WITHIN)
+               + " | ".join(f"{sum(bool(passes(v[lab])) for n, _, v in rows if groups[n] in AIM)} of "
+                            f"{sum(passes(v[lab]) is not None for n, _, v in rows if groups[n] in AIM)}"
+                            for lab in labels) + " |")
+    out.append("| log-RMS factor of the aim's rows | | " + " | ".join(f"{aim_distance(rows, groups, lab):.2f}"
+                                                                     for lab in labels) + " |")
+    lines = []
+    for lab in labels:
+        good = [f"{n} ({v[lab]:.3f})" for n, _, v in rows if passes(v[lab])]
+        bad = [f"{n} ({v[lab]:.3f})" for n, _, v in rows if passes(v[lab]) is False and groups[n] in AIM]
+        lines.append(f"- **{lab}**: the aim is {'met' if aim[lab] else '**not** met'}. Within {WITHIN:.0%}: "
+                     + ("; ".join(good) or "none") + ". Outside, among the aim's rows: " + ("; ".join(bad) or "none")
+                     + ".")
+    return "\n".join(out), "\n".join(lines), aim
 
 
 def new_figure(ncols: int = 1):
@@ -189,6 +283,7 @@ def main() -> None:  # noqa: C901 - one script, one table
     field = read_csv("flux_field_greeley1996_namikas2003.csv")
     inv = read_csv("saltation_layer_invariants.csv")
     thr = read_csv("impact_threshold_literature.csv")
+    fruns = field_profiles(read_csv("flux_profiles_greeley1996_namikas2003.csv"))
 
     def invariant(q: str, height: float | None = None) -> float:
         sel = inv["quantity"] == q
@@ -220,9 +315,12 @@ def main() -> None:  # noqa: C901 - one script, one table
     u025 = np.array(U_025)
     u050 = np.array(U_050)
     rows: list[tuple[str, str, dict[str, float]]] = []
+    efold_field: dict[str, tuple[float, float, float, int]] = {}
+    groups: dict[str, str] = {}
 
-    def add(name: str, what: str, values: dict[str, float]) -> None:
+    def add(name: str, what: str, values: dict[str, float], group: str = OTHER) -> None:
         rows.append((name, what, values))
+        groups[name] = group
 
     def series(res, key, which="r025"):
         return np.array([r[key] for r in res[which]])
@@ -242,7 +340,7 @@ def main() -> None:  # noqa: C901 - one script, one table
         splash_lines(ax, results, u025, "q", style="-", draw="loglog")
         finish_axes(ax, "u* (m/s)", "q (kg/m/s)")
         save_figure(fig_, fig)
-        add(label, "model / measured flux (geometric mean over the runs with 0.3 <= u* <= 0.6 m/s)", vals)
+        add(label, "model / measured flux (geometric mean over the runs with 0.3 <= u* <= 0.6 m/s)", vals, FLUX)
 
     # --- flux: wind-tunnel laws at two sizes ----------------------------------------
     for D, uu, ut, which, fig in ((250e-6, u025, ut025, "r025", "val-flux-laws-025"),
@@ -259,7 +357,7 @@ def main() -> None:  # noqa: C901 - one script, one table
         finish_axes(ax, "u* (m/s)", "q (kg/m/s)")
         save_figure(fig_, fig)
         add(f"wind-tunnel flux laws, D = {D * 1e3:.2g} mm",
-            "model / geometric mean of six published laws, at the measured impact threshold", vals)
+            "model / geometric mean of six published laws, at the measured impact threshold", vals, FLUX)
 
     # --- flux-law shape -------------------------------------------------------------------
     shape_meas = (0.6**2 - ut025**2) / (0.3**2 - ut025**2)
@@ -273,7 +371,7 @@ def main() -> None:  # noqa: C901 - one script, one table
     finish_axes(ax, "u*^2 - u*t^2 (m2/s2)", "q, scaled at u* = 0.3 m/s")
     save_figure(fig_, "val-flux-shape")
     add("flux-law shape, D = 0.25 mm", "q(0.6) / q(0.3) of the model / of q ~ u*^2 - u*t^2 (Creyssels et al. 2009; "
-        "Martin & Kok 2017)", vals)
+        "Martin & Kok 2017)", vals, FLUX)
 
     # --- e-folding height -----------------------------------------------------------------
     vals = {lab: float(series(res, "h")[-1] / series(res, "h")[0]) for lab, res in results.items()}
@@ -286,7 +384,46 @@ def main() -> None:  # noqa: C901 - one script, one table
     finish_axes(ax2, "z (cm)", "q(z) (kg/m2/s), anderson-haff")
     save_figure(fig_, "val-efold")
     add("flux e-folding height, u*-dependence", "h(0.6) / h(0.3); measured 1 (Creyssels et al. 2009; Martin & Kok 2017)",
-        vals)
+        vals, HDEP)
+
+    # --- e-folding height: magnitude against the field profiles -------------------------------
+    fig_, (ax1, ax2) = new_figure(2)
+    nam_z = max((r["z"] for r in fruns if r["source"] == "Namikas2003"), key=len)
+    for lab, res in results.items():
+        res["h_traps"] = [decay_height_at(x["z"], x["qz"], nam_z) for x in res["r025"]]
+    for src, label, mark in (("Namikas2003", "Namikas 2003 (0.25 mm)", "ko"),
+                             ("Greeley1996", "Greeley et al. 1996 (0.23 mm)", "ks")):
+        rs = [r for r in fruns if r["source"] == src]
+        us, hm = np.array([r["ustar"] for r in rs]), np.array([r["h"] for r in rs])
+        ok = (us >= u025[0]) & (us <= u025[-1])
+        vals = {}
+        for lab, res in results.items():
+            model = np.array([np.interp(r["ustar"], u025, [decay_height_at(x["z"], x["qz"], r["z"]) for x in res["r025"]])
+                              for r in rs])
+            vals[lab] = gmean_ratio(model[ok], hm[ok])
+        ax1.plot(us, 100 * hm, mark, mfc="none" if src == "Greeley1996" else "k", label=label + ", field")
+        efold_field[src] = (float(np.mean(hm[ok])), float(np.min(hm[ok])), float(np.max(hm[ok])), int(ok.sum()))
+        add(f"flux e-folding height, {label}", "model / measured e-folding height (geometric mean over the runs with "
+            "0.3 <= u* <= 0.6 m/s), both fitted by the one estimator over the measured trap heights", vals, HMAG)
+    for lab, res in results.items():
+        if "+" not in lab:
+            ax1.plot(u025, 100 * np.array(res["h_traps"]), "o-", label=lab)
+    ax1.set_ylim(0, 9)
+    ax1.set_title("model seen by Namikas's traps", fontsize=8)
+    finish_axes(ax1, "u* (m/s)", "flux e-folding height (cm)")
+    ax1.legend(fontsize=5.5, ncol=2, loc="upper left")
+    for r in fruns:
+        if r["source"] == "Namikas2003":
+            ax2.semilogy(100 * r["z"], r["q"] / r["q"][0], color="0.6", lw=0.8)
+    ax2.plot([], [], color="0.6", lw=0.8, label="Namikas 2003, nine runs")
+    for lab, res in results.items():
+        if "+" not in lab:
+            x = res["r025"][1]
+            qz = np.exp(np.interp(nam_z, x["z"][x["qz"] > 0], np.log(x["qz"][x["qz"] > 0]), right=-np.inf))
+            ax2.semilogy(100 * nam_z, qz / qz[0], "o-", ms=3, label=f"{lab}, u* = {U_025[1]} m/s")
+    ax2.set_ylim(1e-4, 2)
+    finish_axes(ax2, "z (cm)", "q(z) / q(0.5 cm)", legend_size=6)
+    save_figure(fig_, "val-efold-field")
 
     # --- near-bed grain speed, air/grain speed ratio, near-bed wind ----------------------------
     g_meas = invariant("grain_speed")
@@ -320,7 +457,7 @@ def main() -> None:  # noqa: C901 - one script, one table
     ax2.set_ylim(2.5e-4, 0.5)
     finish_axes(ax2, "u (m/s), anderson-haff", "z (m)")
     save_figure(fig_, "val-near-bed-wind")
-    add("near-bed wind at 3 mm, u*-dependence", "u(0.6) / u(0.3); measured 1 (Bagnold's 1941 focus)", vals)
+    add("near-bed wind at 3 mm, u*-dependence", "u(0.6) / u(0.3); measured 1 (Bagnold's 1941 focus)", vals, WIND)
 
     # --- thresholds ------------------------------------------------------------------------------
     ratio_meas = invariant("threshold_ratio")
@@ -356,6 +493,32 @@ def main() -> None:  # noqa: C901 - one script, one table
         table.append(f"| {name} | " + " | ".join("—" if not np.isfinite(vals[lab]) else f"{vals[lab]:.2f}" for lab in labels)
                      + " |")
     defs = "\n".join(f"- **{name}**: {what}." for name, what, _ in rows)
+    verdict_table, verdict_lines, aim = verdict(rows, groups, labels)
+    V = {name: vals for name, _, vals in rows}
+    cols = [lab for lab in labels if "+" not in lab]
+    hn, hg = "flux e-folding height, Namikas 2003 (0.25 mm)", "flux e-folding height, Greeley et al. 1996 (0.23 mm)"
+    closest = min(cols, key=lambda lab: abs(math.log(V[hn][lab] * V[hg][lab])))
+    efold_models = "; ".join(f"{lab} {V[hn][lab]:.2f} / {V[hg][lab]:.2f}" for lab in cols)
+    met = [lab for lab in labels if aim[lab]]
+    aim_text = (f"The aim is met by {', '.join(f'`{m}`' for m in met)} (the verdict above)." if met else
+                "No column of the table meets the aim (the verdict above): no splash function, and no optional "
+                "force, gives flux, e-folding height and near-bed wind all within "
+                f"{WITHIN:.0%} of the measurements with one set of parameters.")
+    ranked = sorted(cols, key=lambda lab: aim_distance(rows, groups, lab))
+    rank_default = f"{ranked.index('anderson-haff') + 1} of the {len(ranked)} splash functions"
+    best_pass = max(sum(bool(passes(v[lab])) for n, _, v in rows if groups[n] in AIM) for lab in cols)
+    rank_text = ", ".join(f"`{lab}` {aim_distance(rows, groups, lab):.2f}" for lab in ranked)
+    d3 = "dem3d-250um"
+    dem3d_text = "" if d3 not in V[hn] else (
+        f"The package's 3-D DEM fit (`{d3}`) gives {V['wind-tunnel flux laws, D = 0.25 mm'][d3]:.2f} and "
+        f"{V['wind-tunnel flux laws, D = 0.5 mm'][d3]:.2f} times the wind-tunnel laws at 0.25 and 0.5 mm, a flux-law "
+        f"shape of {V['flux-law shape, D = 0.25 mm'][d3]:.2f}, a near-bed grain speed "
+        f"{V['near-bed grain speed at 2.5 mm'][d3]:.2f} of the measured, a near-bed wind ratio of "
+        f"{V['near-bed wind at 3 mm, u*-dependence'][d3]:.2f} and an e-folding height "
+        f"{V[hn][d3]:.2f} / {V[hg][d3]:.2f} of the field's, growing "
+        f"{V['flux e-folding height, u*-dependence'][d3]:.2f} times from u* = 0.3 to 0.6 m/s.")
+    efold = "; ".join(f"{CITE[src]}: {100 * m:.1f} cm on average, {100 * lo:.1f}-{100 * hi:.1f} cm over "
+                      f"its {n} runs with 0.3 <= u* <= 0.6 m/s" for src, (m, lo, hi, n) in efold_field.items())
     def layer_table(rs: list[dict]) -> str:
         out = ["| u* (m/s) | q (kg/m/s) | h (cm) | u(3 mm) (m/s) | grain speed 2.5 mm (m/s) | tau_sf / tau_c | "
                "spin-up (s) |", "|---|---|---|---|---|---|---|"]
@@ -381,7 +544,10 @@ def main() -> None:  # noqa: C901 - one script, one table
     if not chain:
         chain = f"{START}\n{END}"
     text = TEMPLATE.format(
-        table="\n".join(table), definitions=defs, layer=layer, layer_kr=layer_kr, chain=chain, responses="\n".join(resp),
+        table="\n".join(table), definitions=defs, verdict=verdict_table, verdict_lines=verdict_lines, efold=efold,
+        efold_models=efold_models, closest=closest, aim_text=aim_text, rank_text=rank_text, dem3d_text=dem3d_text,
+        rank_default=rank_default, best_pass=best_pass,
+        within=f"{WITHIN:.0%}", layer=layer, layer_kr=layer_kr, chain=chain, responses="\n".join(resp),
         seconds=f"{time.perf_counter() - t0:.0f}", step_lo=STEP[0], step_hi=STEP[1],
     )
     OUT.write_text(text, encoding="utf-8")
@@ -407,6 +573,23 @@ What each row compares:
 
 {definitions}
 
+## Verdict: within {within} of the measurements?
+
+Each comparison of the table above passes ("yes") when model / measured
+lies between 0.8 and 1.2 (for an invariance: when the model's ratio between
+two u* does). A quantity passes when every one of its rows does; the aim,
+one parameter set with flux, e-folding height (magnitude and
+u*-dependence) and near-bed wind all within {within}, when all four do. The
+near-bed wind has one measured invariant, its u*-independence a few
+millimetres above the bed; the air/grain speed ratio, the grain speed, the
+thresholds and z0' are the other measured invariants. "—": not computed
+for that column. Written by the script from the numbers, as is the rest of
+this section.
+
+{verdict}
+
+{verdict_lines}
+
 Columns: `anderson-haff`, the source's analytic splash (Anderson & Haff 1988,
 1990); the splash fitted from this package's 2-D DEM (source campaign, 1 mm
 grains, [dem.md](dem.md)); `kok-renno-2009`, COMSALT's splash (Kok & Renno
@@ -424,7 +607,8 @@ Figures: field fluxes ![Namikas](img/val-flux-namikas.png)
 ![Greeley](img/val-flux-greeley.png); wind-tunnel laws
 ![0.25 mm](img/val-flux-laws-025.png) ![0.5 mm](img/val-flux-laws-050.png);
 flux-law shape ![shape](img/val-flux-shape.png); e-folding height
-![h](img/val-efold.png); near-bed grain speed
+![h](img/val-efold.png) and against the field profiles
+![h field](img/val-efold-field.png); near-bed grain speed
 ![grain speed](img/val-grain-speed.png); air/grain speed
 ![ratio](img/val-air-grain.png); near-bed wind
 ![wind](img/val-near-bed-wind.png); thresholds
@@ -446,6 +630,17 @@ and with `kok-renno-2009`:
   to six times the field fluxes of Namikas (2003) and Greeley et al. (1996),
   which lie below the wind-tunnel laws themselves (field u* estimates,
   fetch, moisture; the model has no fetch).
+- **E-folding height.** The field profiles give {efold} (the package's
+  one estimator, a least-squares fit of ln q from the peak down to 1 % of
+  it, on the shipped trap profiles; the compilation's own fits give 4.9 and
+  5.0 cm), with no trend in u* ([figure](img/val-efold-field.png)). Seen by
+  the same traps and fitted the same way, the model's e-folding height is,
+  as a fraction of the measured (Namikas / Greeley): {efold_models}; the
+  closest is `{closest}`. Namikas's sand (median 0.25 mm) is the model's;
+  Greeley's (modal 0.23 mm) is 8 % finer and is compared unscaled. The
+  model's profiles also bend down in ln q (a dense layer of short hops near
+  the bed under a tail of long ones), where the measured ones are nearly
+  straight from 0.5 to 33 cm.
 - **The layer is set by the splash, not by the optional forces.** With a
   splash from a 2-D DEM (`anderson-haff`, and the package's own 2-D DEM fit)
   an impact returns more than one grain to the air over a wide range of
@@ -473,16 +668,17 @@ and with `kok-renno-2009`:
 
 ## Choice of the defaults
 
-No splash function meets every comparison, and the aim of one set of
-parameters with flux, e-folding height and near-bed wind all within 20 % of
-the measurements is **not** met:
+{aim_text} Ranked by the log-RMS factor of the aim's rows (1 = every
+row exact): {rank_text}.
 
 - with `anderson-haff` the flux is within 20 % of the wind-tunnel laws, but
-  the near-bed grain speed is 0.48 of the measured, the near-bed wind and
+  the e-folding height is a fifth of the field's, the near-bed grain speed
+  is 0.48 of the measured, the near-bed wind and
   the e-folding height depend on u* against the measured invariance (0.69
   and 2.17 against 1), and the bed stress is far below the threshold;
 - with `kok-renno-2009` the near-bed grain speed, the near-bed wind and the
-  threshold ratio hold within 12 % and the layer is centimetres high, but
+  threshold ratio hold within 12 % and the layer is centimetres high (its
+  e-folding height within 20-30 % of the field's), but
   the flux is 1.7 times the wind-tunnel laws, and outside the validated
   0.25 mm sand it fails: for 0.5 mm sand transport started at 1.5 u*c is
   not sustained by the splash (an "impact threshold" of 0.59 m/s, 1.5 times
@@ -491,18 +687,16 @@ the measurements is **not** met:
   Reduced to the means of COMSALT's distributions, with ejection speeds
   fixed in units of sqrt(g D), it does not carry across grain sizes.
 
-The default therefore stays the source's splash, which sustains transport in
-every regime the package supports and gives the measured flux, and the
-optional forces stay off (they change no verdict). For 0.25 mm sand and the
+The default stays the source's splash, though it ranks {rank_default}: no
+column meets the aim, none passes more than {best_pass} of the aim's rows,
+and the source's splash passes the wind-tunnel flux at both grain sizes,
+sustains transport in every regime the package supports and is the model
+the package implements. The optional forces stay off (they change no
+verdict). For 0.25 mm sand and the
 structure of the layer (wind profiles, grain speeds, layer height), run
-`--splash kok-renno-2009`. The package's 3-D DEM fit (`dem3d-250um`) gives
-the wind-tunnel flux (1.01 times the laws at 0.25 mm, 0.80 at 0.5 mm) but
-the same slow near-bed layer as the source's splash (grain speed 0.42 of the
-measured, near-bed wind 0.77, e-folding height growing 1.68 times): its
-campaign (impacts of 1-8 m/s) does not reach the impact speeds of the steady
-layer (0.65 m/s), so it is not the default either (theory.md, "What sets the
-layer"). A splash measured down to those impact speeds is the way to both.
-Nothing was tuned to any row.
+`--splash kok-renno-2009`. {dem3d_text} Its layer is as thin and as slow
+near the bed as the source's, so it is not the default either (theory.md,
+"What sets the layer"). Nothing was tuned to any row.
 
 ## Where the model departs from the measurements, and why
 
@@ -541,10 +735,12 @@ Nothing was tuned to any row.
   peak down to 1 % of it) grows with u* with every splash (by 1.4-2.2 times
   from 0.3 to 0.6 m/s), against the measured invariance: the mean impact
   speed is pinned, but the e-folding height is set by the flux-weighted
-  tail of long hops, which see the outer wind. No measured magnitude of the
-  e-folding height for 0.25 mm sand could be confirmed from a source the
-  package can cite and ship with the value, so its magnitude is not scored;
-  only its u*-independence is.
+  tail of long hops, which see the outer wind. Its magnitude is below the
+  field's with every splash (the rows "flux e-folding height, Namikas 2003"
+  and "Greeley et al. 1996", scored against the shipped profiles of those
+  field campaigns, `saltation/data/flux_profiles_greeley1996_namikas2003.csv`;
+  Greeley's profiles were read from a figure of the paper): the same slow,
+  dense near-bed layer.
 - The apparent roughness is 2.6-6 times Owen's 0.02 u*^2 / 2g, and grows
   faster than u*^2 (the row "apparent roughness z0'" and its figure): the
   same slow, dense near-bed layer. For this reason `saltation gusts`

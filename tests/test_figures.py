@@ -225,3 +225,34 @@ def test_figures_drawn_by_forked_workers_are_the_same_files(tmp_path, command_ou
     assert [p.name.replace("one", "") for p in one] == [p.name.replace("two", "") for p in two]
     for a, b in zip(one, two):
         assert a.read_bytes() == b.read_bytes(), a.name
+
+
+def test_flux_law_figure_draws_the_fixed_threshold_fits(command_outputs):
+    """With the impact threshold of the sweep and both fixed-threshold fits fitted, the flux-law figure draws
+    q = C (u* - u*it)^n, q = C' (rho/g) u*it (u*^2 - u*it^2) and u*it; a fit that is not fitted is not drawn."""
+    from saltation.plots.experiments import plot_flux_law
+
+    ds = xr.load_dataset(command_outputs["fluxlaw"])
+    ut = 0.18
+    ds.attrs.update(impact_threshold_shear_velocity=ut, power_law_fixed_threshold_fit_status="fitted",
+                    power_law_fixed_threshold_coefficient=0.2, power_law_fixed_threshold_exponent=2.0,
+                    power_law_fixed_threshold_exponent_uncertainty=0.1, kok_law_fixed_threshold_fit_status="fitted",
+                    kok_law_fixed_threshold_coefficient=5.0, kok_law_fixed_threshold_coefficient_uncertainty=0.5)
+    for width, inches in (("column", COLUMN_WIDTH), ("full", FULL_WIDTH)):
+        ax = plot_flux_law(ds, width=width)
+        check_legible(ax.figure, inches)
+        lines = {ln.get_label(): ln for ln in ax.lines}
+        power = next(ln for lab, ln in lines.items() if lab.startswith("fit C (u* - u*it)"))
+        x, y = np.asarray(power.get_xdata()), np.asarray(power.get_ydata())
+        i = np.argmin(np.abs(x - 0.5))
+        assert y[i] == pytest.approx(0.2 * (x[i] - ut) ** 2.0)
+        modern = next(ln for lab, ln in lines.items() if lab.startswith("fit C' (rho/g) u*it"))
+        y = np.asarray(modern.get_ydata())
+        rho, g = ds.attrs.get("air_density", 1.22), ds.attrs.get("gravity", 9.81)
+        assert y[i] == pytest.approx(5.0 * rho / g * ut * (x[i] ** 2 - ut**2))
+        assert "impact threshold u*it" in lines
+        plt.close(ax.figure)
+    ds.attrs["power_law_fixed_threshold_fit_status"] = "not determined: 2 u* values"
+    ax = plot_flux_law(ds)
+    assert not any(ln.get_label().startswith("fit C (u* - u*it)") for ln in ax.lines)
+    plt.close(ax.figure)

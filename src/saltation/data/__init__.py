@@ -24,6 +24,11 @@ flux_field_greeley1996_namikas2003.csv
     Field total saltation flux against u*: Greeley, Blumberg & Williams
     (1996) Sedimentology 43, 41-52 (0.23 mm); Namikas (2003) Sedimentology
     50, 303-326 (0.25 mm).
+flux_profiles_greeley1996_namikas2003.csv
+    Field profiles of the mass-flux density q(z) of the same campaigns (nine
+    runs of Namikas 2003, ten of Greeley et al. 1996, the latter read from a
+    figure), as compiled by R. L. Martin for Martin & Kok (2017): the
+    measured flux e-folding height.
 saltation_layer_invariants.csv
     Measured invariants of the layer: the near-bed grain speed and the
     air/grain speed ratio (Rasmussen & Sorensen 2008, JGR 113, F02S12), the

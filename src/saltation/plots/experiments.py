@@ -68,6 +68,7 @@ def plot_flux_law(ds: xr.Dataset, ax=None, data: np.ndarray | None = None, data_
 
         ax.plot(uu, np.where(uu > uc, C * np.clip(uu - uc, 0, None) ** n, 0.0), "k-", lw=1.5,
                 label=f"fit C (u* - u*c)$^n$, n = {format_uncertain(n, a.get('power_law_exponent_uncertainty', math.nan))}")
+    _fixed_threshold_fits(ax, a, uu)
     if data is not None and len(data):
         ax.plot(data[:, 0], data[:, 1], "s", mfc="none", color="C9", label=data_label)
     if "fluid_threshold_shear_velocity" in a:
@@ -78,6 +79,38 @@ def plot_flux_law(ds: xr.Dataset, ax=None, data: np.ndarray | None = None, data_
     ax.set_ylim(0, 1.15 * float(np.nanmax(np.concatenate([q, data[:, 1] if data is not None and len(data) else q]))) or None)
     _legend(ax, loc="upper left")
     return ax
+
+
+def _finite(*xs) -> bool:
+    return all(isinstance(x, (float, int)) and math.isfinite(x) for x in xs)
+
+
+def _fixed_threshold_fits(ax, a: dict, uu: np.ndarray) -> None:
+    """The fits with the threshold fixed at the impact threshold u*it, and u*it itself, where the output has them.
+
+    q = C (u* - u*it)^n and q = C' (rho_a / g) u*it (u*^2 - u*it^2), with the
+    coefficients of :func:`saltation.experiments.flux_law.fit_fixed_threshold`
+    (``*_fixed_threshold_*`` attributes); a fit whose status is not "fitted"
+    is not drawn.
+    """
+    from ..numbers import format_uncertain
+
+    ut = a.get("impact_threshold_shear_velocity", math.nan)
+    if not (_finite(ut) and ut > 0):
+        return
+    above = np.clip(uu - ut, 0.0, None)
+    C, n = a.get("power_law_fixed_threshold_coefficient", math.nan), a.get("power_law_fixed_threshold_exponent", math.nan)
+    if a.get("power_law_fixed_threshold_fit_status") == "fitted" and _finite(C, n):
+        ax.plot(uu, np.where(uu > ut, C * above**n, 0.0), "-.", color="0.25", lw=1.5,
+                label=f"fit C (u* - u*it)$^n$, u*it fixed, n = "
+                      f"{format_uncertain(n, a.get('power_law_fixed_threshold_exponent_uncertainty', math.nan))}")
+    Ck = a.get("kok_law_fixed_threshold_coefficient", math.nan)
+    if a.get("kok_law_fixed_threshold_fit_status") == "fitted" and _finite(Ck):
+        rho, g = a.get("air_density", 1.22), a.get("gravity", 9.81)
+        ax.plot(uu, np.where(uu > ut, Ck * rho / g * ut * (uu**2 - ut**2), 0.0), ":", color="0.25", lw=1.8,
+                label=f"fit C' (rho/g) u*it (u*$^2$ - u*it$^2$), u*it fixed, C' = "
+                      f"{format_uncertain(Ck, a.get('kok_law_fixed_threshold_coefficient_uncertainty', math.nan))}")
+    ax.axvline(ut, color="0.5", lw=0.8, ls="-.", label="impact threshold u*it")
 
 
 def _draw_loop(ax, u, q, direction, down: dict, up: dict) -> None:

@@ -1,0 +1,63 @@
+"""The validation suite: the shipped field flux profiles and the verdict of docs/make_validation.py."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pytest
+
+from saltation.data import read_csv
+from saltation.model.run import flux_decay_height
+
+matplotlib.use("Agg")
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+@pytest.fixture(scope="module")
+def mv():
+    spec = importlib.util.spec_from_file_location("_docs_make_validation", DOCS / "make_validation.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def runs(mv):
+    return mv.field_profiles(read_csv("flux_profiles_greeley1996_namikas2003.csv"))
+
+
+def test_field_profiles_give_the_published_e_folding_heights(runs):
+    """The compilation behind Martin & Kok (2017) fits zq = 0.049 +/- 0.003 m to Namikas (2003) and
+    0.050 +/- 0.006 m to Greeley et al. (1996); the package's estimator on the shipped profiles agrees."""
+    by = {src: [r for r in runs if r["source"] == src] for src in ("Namikas2003", "Greeley1996")}
+    assert len(by["Namikas2003"]) == 9 and len(by["Greeley1996"]) == 10
+    assert np.mean([r["h"] for r in by["Namikas2003"]]) == pytest.approx(0.049, rel=0.1)
+    assert np.mean([r["h"] for r in by["Greeley1996"]]) == pytest.approx(0.050, rel=0.1)
+    # nearly independent of u*: no run more than 35 % from the mean of its campaign
+    for rs in by.values():
+        h = np.array([r["h"] for r in rs])
+        assert np.all(np.abs(h / h.mean() - 1) < 0.35)
+
+
+def test_model_profile_seen_by_traps_uses_the_one_estimator(mv):
+    """An exponential profile of e-folding height 3 cm reads 3 cm at any trap heights (exact)."""
+    z = np.geomspace(2.5e-4, 0.5, 200)
+    q = 0.2 * np.exp(-z / 0.03)
+    traps = np.array([0.005, 0.015, 0.03, 0.06, 0.1, 0.14])
+    assert mv.decay_height_at(z, q, traps) == pytest.approx(0.03, rel=1e-3)
+    assert flux_decay_height(traps, 0.2 * np.exp(-traps / 0.03)) == pytest.approx(0.03, rel=1e-12)
+
+
+def test_verdict_follows_the_numbers(mv):
+    rows = [("flux a", "", {"x": 1.19, "y": 1.21}), ("h", "", {"x": 0.80, "y": 1.0}),
+            ("wind", "", {"x": 1.0, "y": 1.0}), ("thr", "", {"x": float("nan"), "y": 3.0})]
+    groups = {"flux a": mv.FLUX, "h": mv.HMAG, "wind": mv.WIND, "thr": mv.OTHER}
+    table, lines, aim = mv.verdict(rows, groups, ["x", "y"])
+    assert aim == {"x": True, "y": False}
+    assert "| flux a | flux | yes | no |" in table
+    assert "| thr | other measured invariants | — | no |" in table
+    assert "| **every measured invariant** | | yes | no |" in table
+    assert mv.aim_distance(rows, groups, "y") == pytest.approx(np.exp(np.sqrt(np.log(1.21) ** 2 / 3)))
