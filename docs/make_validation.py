@@ -278,7 +278,7 @@ def laws(ustar: np.ndarray, ut: float, diameter: float) -> dict[str, np.ndarray]
 
 
 def main() -> None:  # noqa: C901 - one script, one table
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     IMG.mkdir(exist_ok=True)
     field = read_csv("flux_field_greeley1996_namikas2003.csv")
     inv = read_csv("saltation_layer_invariants.csv")
@@ -548,7 +548,7 @@ def main() -> None:  # noqa: C901 - one script, one table
         efold_models=efold_models, closest=closest, aim_text=aim_text, rank_text=rank_text, dem3d_text=dem3d_text,
         rank_default=rank_default, best_pass=best_pass,
         within=f"{WITHIN:.0%}", layer=layer, layer_kr=layer_kr, chain=chain, responses="\n".join(resp),
-        seconds=f"{time.perf_counter() - t0:.0f}", step_lo=STEP[0], step_hi=STEP[1],
+        seconds=f"{time.process_time() - c0:.0f}", step_lo=STEP[0], step_hi=STEP[1],
     )
     OUT.write_text(text, encoding="utf-8")
     print(text)
@@ -557,7 +557,7 @@ def main() -> None:  # noqa: C901 - one script, one table
 TEMPLATE = """# Validation of the saltation layer against measurements
 
 `python docs/make_validation.py` writes this page and its figures (about
-{seconds} s on one core). For quartz sand on Earth it runs the model to steady
+{seconds} CPU-s, one process). For quartz sand on Earth it runs the model to steady
 state for each splash function, and for the optional trajectory forces with
 the source's splash, and compares the layer with measurements shipped in the
 package (`saltation/data/`, each file with its sources in its header). One
