@@ -157,6 +157,33 @@ def field_profiles(prof: dict) -> list[dict]:
     return runs
 
 
+def default_choice(ranked: list[str], npass: dict[str, int], V: dict[str, dict[str, float]]) -> str:
+    """The paragraph on the default splash, from the ranking of the splash columns by :func:`aim_distance`.
+
+    ``ranked``: the splash columns, closest to the aim first; ``npass``: the
+    aim's rows each passes; ``V``: the table's ratios by row and column.
+    """
+    first, ah = ranked[0], "anderson-haff"
+    wt = [V[f"wind-tunnel flux laws, D = {d} mm"][ah] for d in ("0.25", "0.5")]
+    keep = (f"it passes the wind-tunnel flux at both grain sizes ({wt[0]:.2f} and {wt[1]:.2f}), "
+            "sustains transport in every regime the package supports and is the model the package implements")
+    if first == ah:
+        return (f"The default stays the source's splash: it is the closest to the aim ({npass[ah]} of the aim's rows "
+                f"within {WITHIN:.0%}); {keep}.")
+    why = {
+        "kok-renno-2009": "COMSALT's splash fails outside 0.25 mm sand (above)",
+        "dem3d-250um": "`dem3d-250um` is the fit of a 3-D DEM of 250 um quartz spheres, while a default holds for "
+                       "every grain size and planetary preset the package supports, and no comparison here tests it "
+                       "outside quartz sand on Earth",
+        "2-D DEM fit": "the 2-D DEM fit is no named splash function (a file of docs/dem.md)",
+    }.get(first, f"`{first}` is not tested outside 0.25 mm sand here")
+    return (f"The table puts `{first}` closest to the aim ({npass[first]} of the aim's rows within {WITHIN:.0%}, "
+            f"against {npass[ah]} for the source's splash), but no column meets it, and {why}. The default therefore "
+            f"stays the source's splash: {keep}. For 0.25 mm quartz sand on Earth, `--splash {first}` is the "
+            "closest the table offers, and `--splash kok-renno-2009` the one whose near-bed layer (wind profiles, "
+            "grain speeds, layer height) is closest to the measured.")
+
+
 def passes(value: float) -> bool | None:
     """Whether a ratio model / measured lies within :data:`WITHIN` of 1 (None when not measured)."""
     if not np.isfinite(value):
@@ -505,18 +532,19 @@ def main() -> None:  # noqa: C901 - one script, one table
                 "force, gives flux, e-folding height and near-bed wind all within "
                 f"{WITHIN:.0%} of the measurements with one set of parameters.")
     ranked = sorted(cols, key=lambda lab: aim_distance(rows, groups, lab))
-    rank_default = f"{ranked.index('anderson-haff') + 1} of the {len(ranked)} splash functions"
-    best_pass = max(sum(bool(passes(v[lab])) for n, _, v in rows if groups[n] in AIM) for lab in cols)
+    npass = {lab: sum(bool(passes(v[lab])) for n, _, v in rows if groups[n] in AIM) for lab in cols}
+    default_text = default_choice(ranked, npass, V)
     rank_text = ", ".join(f"`{lab}` {aim_distance(rows, groups, lab):.2f}" for lab in ranked)
     d3 = "dem3d-250um"
     dem3d_text = "" if d3 not in V[hn] else (
-        f"The package's 3-D DEM fit (`{d3}`) gives {V['wind-tunnel flux laws, D = 0.25 mm'][d3]:.2f} and "
+        f"- the package's 3-D DEM fit (`{d3}`) gives {V['wind-tunnel flux laws, D = 0.25 mm'][d3]:.2f} and "
         f"{V['wind-tunnel flux laws, D = 0.5 mm'][d3]:.2f} times the wind-tunnel laws at 0.25 and 0.5 mm, a flux-law "
         f"shape of {V['flux-law shape, D = 0.25 mm'][d3]:.2f}, a near-bed grain speed "
         f"{V['near-bed grain speed at 2.5 mm'][d3]:.2f} of the measured, a near-bed wind ratio of "
         f"{V['near-bed wind at 3 mm, u*-dependence'][d3]:.2f} and an e-folding height "
         f"{V[hn][d3]:.2f} / {V[hg][d3]:.2f} of the field's, growing "
-        f"{V['flux e-folding height, u*-dependence'][d3]:.2f} times from u* = 0.3 to 0.6 m/s.")
+        f"{V['flux e-folding height, u*-dependence'][d3]:.2f} times from u* = 0.3 to 0.6 m/s ([theory.md](theory.md), "
+        "\"What sets the layer\").")
     efold = "; ".join(f"{CITE[src]}: {100 * m:.1f} cm on average, {100 * lo:.1f}-{100 * hi:.1f} cm over "
                       f"its {n} runs with 0.3 <= u* <= 0.6 m/s" for src, (m, lo, hi, n) in efold_field.items())
     def layer_table(rs: list[dict]) -> str:
@@ -546,7 +574,7 @@ def main() -> None:  # noqa: C901 - one script, one table
     text = TEMPLATE.format(
         table="\n".join(table), definitions=defs, verdict=verdict_table, verdict_lines=verdict_lines, efold=efold,
         efold_models=efold_models, closest=closest, aim_text=aim_text, rank_text=rank_text, dem3d_text=dem3d_text,
-        rank_default=rank_default, best_pass=best_pass,
+        default_text=default_text,
         within=f"{WITHIN:.0%}", layer=layer, layer_kr=layer_kr, chain=chain, responses="\n".join(resp),
         seconds=f"{time.process_time() - c0:.0f}", step_lo=STEP[0], step_hi=STEP[1],
     )
@@ -687,16 +715,10 @@ row exact): {rank_text}.
   Reduced to the means of COMSALT's distributions, with ejection speeds
   fixed in units of sqrt(g D), it does not carry across grain sizes.
 
-The default stays the source's splash, though it ranks {rank_default}: no
-column meets the aim, none passes more than {best_pass} of the aim's rows,
-and the source's splash passes the wind-tunnel flux at both grain sizes,
-sustains transport in every regime the package supports and is the model
-the package implements. The optional forces stay off (they change no
-verdict). For 0.25 mm sand and the
-structure of the layer (wind profiles, grain speeds, layer height), run
-`--splash kok-renno-2009`. {dem3d_text} Its layer is as thin and as slow
-near the bed as the source's, so it is not the default either (theory.md,
-"What sets the layer"). Nothing was tuned to any row.
+{dem3d_text}
+
+{default_text} The optional forces stay off: they change no verdict.
+Nothing was tuned to any row.
 
 ## Where the model departs from the measurements, and why
 

@@ -61,3 +61,12 @@ def test_verdict_follows_the_numbers(mv):
     assert "| thr | other measured invariants | — | no |" in table
     assert "| **every measured invariant** | | yes | no |" in table
     assert mv.aim_distance(rows, groups, "y") == pytest.approx(np.exp(np.sqrt(np.log(1.21) ** 2 / 3)))
+
+
+def test_default_choice_follows_the_ranking(mv):
+    V = {"wind-tunnel flux laws, D = 0.25 mm": {"anderson-haff": 1.1}, "wind-tunnel flux laws, D = 0.5 mm":
+         {"anderson-haff": 0.9}}
+    text = mv.default_choice(["anderson-haff", "dem3d-250um"], {"anderson-haff": 3, "dem3d-250um": 2}, V)
+    assert text.startswith("The default stays the source's splash: it is the closest") and "1.10 and 0.90" in text
+    text = mv.default_choice(["dem3d-250um", "anderson-haff"], {"anderson-haff": 2, "dem3d-250um": 3}, V)
+    assert text.startswith("The table puts `dem3d-250um` closest to the aim (3 of") and "`--splash dem3d-250um`" in text
