@@ -75,3 +75,28 @@ def test_collector_paused_restores_the_collector():
         assert not gc.isenabled()
     finally:
         gc.enable()
+
+
+def test_collector_paused_leaves_no_walk_pending():
+    """Objects made in the block are not walked at the next allocation: the young count is reset, nothing stays frozen."""
+    import gc
+
+    before = gc.get_freeze_count()
+    with collector_paused():
+        keep = [[i] for i in range(50_000)]
+    assert gc.get_count()[0] < 1000
+    assert gc.get_freeze_count() == before
+    del keep
+
+
+def test_started_as_command_line():
+    from saltation._startup import started_as_command_line as cli
+
+    assert cli(["python", "-m", "saltation", "run"])
+    assert cli(["python", "-msaltation"])
+    assert cli(["python", "-X", "importtime", "-m", "saltation", "run"])
+    assert cli(["/venv/bin/python3", "/venv/bin/saltation", "run", "-o", "x.nc"])
+    assert not cli(["python", "-m", "pytest", "tests"])
+    assert not cli(["python", "-c", "import saltation"])
+    assert not cli(["python", "script.py", "saltation"])
+    assert not cli(["python"])

@@ -9,9 +9,11 @@ Public API: :class:`Config`, :func:`run`, :class:`SaltationModel`,
 
 __version__ = "0.1.0"
 
-from ._startup import collector_paused  # noqa: E402
+from ._startup import collector_paused, started_as_command_line  # noqa: E402
 
-with collector_paused():  # the imports make no garbage cycles (see saltation._startup)
+# the imports make no garbage cycles; the command line's process keeps them
+# out of the collector's reach (see saltation._startup)
+with collector_paused(freeze=started_as_command_line()):
     from .config import Config  # noqa: E402
     from .errors import InputError, InvariantError, SaltationError  # noqa: E402
     from .model import SaltationModel, run  # noqa: E402

@@ -16,8 +16,12 @@ Importing those libraries makes about a million objects that live as long
 as the process, and no garbage cycles worth collecting; the cyclic garbage
 collector, left on, walks all of them several times (about 0.2 s of CPU of
 a run's start-up). :func:`collector_paused` pauses it while the package
-imports, and the command line freezes what its imports made (``gc.freeze``),
-so that later collections, of a command's own garbage, skip it.
+imports; the paused collector still counts the new objects, so at the end
+they are moved past the young generations without a walk. In the process of
+the command line (:func:`started_as_command_line`) what the imports made is
+frozen (``gc.freeze``), so that later collections, of a command's own
+garbage, skip it (0.3-0.4 s of CPU of a run's start-up, against pausing
+alone).
 
 numba's CPU target, started by the first call of any jitted function, asks
 whether BLAS is available by importing ``scipy.linalg`` (about 0.2 s of
@@ -46,14 +50,47 @@ def collector_paused(freeze: bool = False) -> Iterator[None]:
     classes and tables the imports made, which live as long as the process.
     """
     enabled = gc.isenabled()
+    frozen_before = gc.get_freeze_count() > 0
     gc.disable()
     try:
         yield
     finally:
-        if freeze:
-            gc.freeze()
+        # freezing resets the young generation's count, which the paused
+        # collector kept counting: re-enabled, it would walk all the new
+        # objects at the next allocation (and again as they age)
+        gc.freeze()
+        if not (freeze or frozen_before):
+            gc.unfreeze()  # into the oldest generation, without a walk
         if enabled:
             gc.enable()
+
+def started_as_command_line(argv: list[str] | None = None) -> bool:
+    """Whether this process was started as the ``saltation`` command (console script or ``python -m saltation``).
+
+    Such a process is the package's own: what its imports make lives as long
+    as it does and may be frozen out of the collector's reach
+    (:func:`collector_paused` with ``freeze``). Read from the interpreter's
+    original command line (``argv``, default ``sys.orig_argv``), which is
+    complete before the package's first import.
+    """
+    words = list(getattr(sys, "orig_argv", sys.argv) if argv is None else argv)
+    i = 1
+    while i < len(words):
+        w = words[i]
+        if w == "-m" or w.startswith("-m"):
+            name = words[i + 1] if w == "-m" and i + 1 < len(words) else w[2:]
+            return name == "saltation"
+        if w in ("-c", "-") or w.startswith("-c"):
+            return False
+        if w in ("-X", "-W", "--check-hash-based-pycs"):  # options with an argument
+            i += 2
+            continue
+        if not w.startswith("-"):  # a script: the console script is named after the command
+            name = w.replace("\\", "/").rsplit("/", 1)[-1].removesuffix(".exe")
+            return name in ("saltation", "saltation-script.py")
+        i += 1
+    return False
+
 
 #: xarray's name -> (module holding the array type, attribute of the type)
 _DEFERRED = {"dask": ("dask.array", "Array"), "pint": ("pint", "Quantity")}
@@ -219,4 +256,4 @@ def defer_blas_probe() -> bool:
     return True
 
 
-__all__ = ["collector_paused", "defer_blas_probe", "defer_duck_array_modules"]
+__all__ = ["collector_paused", "defer_blas_probe", "defer_duck_array_modules", "started_as_command_line"]

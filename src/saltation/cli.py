@@ -24,7 +24,7 @@ from pathlib import Path
 import typer
 
 from . import commands as _commands_pkg
-from ._startup import collector_paused, defer_blas_probe, defer_duck_array_modules
+from ._startup import collector_paused, defer_blas_probe, defer_duck_array_modules, started_as_command_line
 from .errors import InputError, SaltationError
 
 class _CommandLine(typer.Typer):
@@ -239,7 +239,7 @@ def _register_all() -> None:
     _wrap_all(app)
 
 
-with collector_paused():  # imports make no garbage cycles (see saltation._startup)
+with collector_paused(freeze=started_as_command_line()):  # imports make no garbage cycles (see saltation._startup)
     _register_all()
     # numba's CPU target learns whether BLAS is there without importing scipy.linalg
     defer_blas_probe()

@@ -61,10 +61,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
 
-
-@njit(cache=True)
 def damping_ratio(restitution: float) -> float:
     """Damping ratio zeta of a linear spring-dashpot giving restitution ``e``.
 
@@ -85,7 +82,6 @@ def damping_ratio(restitution: float) -> float:
     return -le / math.sqrt(math.pi * math.pi + le * le)
 
 
-@njit(cache=True)
 def normal_damping(restitution: float, stiffness: float, effective_mass: float) -> float:
     """Dashpot coefficient ``c_n`` (N s m-1) for restitution ``e``.
 
@@ -104,7 +100,6 @@ def normal_damping(restitution: float, stiffness: float, effective_mass: float) 
     return 2.0 * damping_ratio(restitution) * math.sqrt(stiffness * effective_mass)
 
 
-@njit(cache=True)
 def contact_duration(stiffness: float, effective_mass: float, restitution: float) -> float:
     """Duration (s) of a binary collision of the damped linear spring.
 
