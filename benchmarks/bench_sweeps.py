@@ -7,7 +7,10 @@ and the numbers of the two are checked to be identical:
 - ``fluxlaw``: steady fluxes at ``--points`` u* values (target: 20 points
   under 20 s on 2 cores);
 - ``response --ustar LIST``: steps up and down around 4 u* (8 tasks);
-- ``hysteresis --diameter LIST``: 4 loops (short stages);
+- ``hysteresis --diameter LIST``: 5 loops (0.15-0.6 mm) with the command's
+  default stages (10 down, 8 up, 12 s at most each), as a study of the
+  threshold ratio against grain size runs them; each loop is two tasks (the
+  way down, the way up from rest) of unequal cost, started longest first;
 - ``gusts``: 8 segments of 60 s of a 10 Hz Kaimal series (law and response
   time given).
 
@@ -43,9 +46,8 @@ def _sweeps(points: int):
         "fluxlaw": (lambda w: steady_fluxes(cfg, ustars, workers=w), "steady_mass_flux", f"{points} u* values"),
         "response": (lambda w: response_times(cfg.updated({"run.duration": 6.0}), [0.3, 0.4, 0.5, 0.6], fit_duration=2.0,
                                               workers=w), "response_time_up", "8 steps"),
-        "hysteresis": (lambda w: hysteresis_loops(cfg, [1.5e-4, 2.5e-4, 4e-4, 6e-4], start=1.3, down=(0.9, 0.7, 0.5),
-                                                  up=(1.1,), stage_duration=3.0, workers=w),
-                       "impact_threshold_shear_velocity", "4 loops"),
+        "hysteresis": (lambda w: hysteresis_loops(cfg, [1.5e-4, 2.5e-4, 3.5e-4, 4.5e-4, 6e-4], workers=w),
+                       "stage_mass_flux", "5 loops, default stages"),
         "gusts": (lambda w: gusts(cfg, s["time"], s["shear_velocity"], law=law, response_time=0.2, workers=w,
                                   segment_duration=60.0), "mass_flux", "8 segments of 60 s"),
     }

@@ -142,5 +142,32 @@ def test_hysteresis_loops_on_the_engine(tmp_path):
     single = hysteresis(cfg.updated({"grain.diameter": 400e-6}), **kw)
     np.testing.assert_array_equal(one["stage_mass_flux"].values[1], single["stage_mass_flux"].values)
     assert one["fluid_threshold_shear_velocity"].values[1] == single.attrs["fluid_threshold_shear_velocity"]
+    # each loop is two tasks (transport dies out on the way down, so the way up starts from rest)
+    assert one.attrs["sweep_tasks_computed"] == 4
     again = hysteresis_loops(cfg, [250e-6, 400e-6], workers=2, parts_dir=tmp_path / "p", **kw)
-    assert again.attrs["sweep_tasks_reused"] == 2 and again.attrs["sweep_tasks_computed"] == 0
+    assert again.attrs["sweep_tasks_reused"] == 4 and again.attrs["sweep_tasks_computed"] == 0
+
+
+def test_hysteresis_way_up_from_rest():
+    """The way up started from rest is the way up after transport died out: the steady fluxes of a loop
+    whose halves run on their own models agree with one model stepped through the whole loop (well
+    inside run.tolerance); a way down that leaves grains in the air is continued, as one task."""
+    from saltation.experiments.hysteresis import _loop_model, _run_stages, hysteresis, hysteresis_loops
+
+    cfg = CFG.updated({"run.duration": 2.0, "trajectory.bins": 6, "wind.levels": 60, "grain.diameter": 400e-6})
+    kw = dict(start=1.3, down=(0.8, 0.5), up=(1.1, 1.3), stage_duration=2.0)
+    split = hysteresis(cfg, **kw)
+    ustars = split["stage_shear_velocity"].values
+    m = _loop_model(cfg, ustars, 1e-3)
+    down = _run_stages(m, cfg, ustars[:3], 0, 2.0, 1e-3)
+    assert down["at_rest"]
+    on = _run_stages(m, cfg, ustars[3:], 3, 2.0, 1e-3)  # the same model, continued
+    np.testing.assert_array_equal(split["stage_mass_flux"].values[:3], down["stage_mass_flux"])
+    assert on["stage_mass_flux"].min() > 0
+    np.testing.assert_allclose(split["stage_mass_flux"].values[3:], on["stage_mass_flux"], rtol=1e-3)
+    assert np.all(np.diff(split["time"].values) > 0)
+    # transport still alive at the end of the way down: one task, the way up continuing
+    alive = dict(start=1.3, down=(0.95,), up=(1.1,), stage_duration=2.0)
+    loops = hysteresis_loops(cfg, [400e-6], workers=1, **alive)
+    assert loops.attrs["sweep_tasks_computed"] == 3
+    np.testing.assert_array_equal(loops["stage_mass_flux"].values, hysteresis(cfg, **alive)["stage_mass_flux"].values)

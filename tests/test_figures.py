@@ -256,3 +256,27 @@ def test_flux_law_figure_draws_the_fixed_threshold_fits(command_outputs):
     ax = plot_flux_law(ds)
     assert not any(ln.get_label().startswith("fit C (u* - u*it)") for ln in ax.lines)
     plt.close(ax.figure)
+
+
+def test_stress_figure_floors_the_body_force_tail(command_outputs):
+    """The body-force axis shows eight decades below the peak of |F_x|, as the vertical profiles do:
+    the tail above the highest hops (1e-20 and less here, 1e-45 in a default run) does not set it;
+    a run without transport says so on a linear axis."""
+    from saltation.plots.run import plot_stress_force
+    from saltation.plots.style import PROFILE_DECADES
+
+    ds = xr.load_dataset(command_outputs["run"])
+    f = np.abs(ds["grain_body_force"].values)
+    assert f[f > 0].min() < 1e-12 * f.max()  # the tail that would set the axis
+    ax = plot_stress_force(ds)[1]
+    lo, hi = ax.get_xlim()
+    assert ax.get_xscale() == "log"
+    assert f.max() * 10.0 ** -(PROFILE_DECADES + 1) <= lo < f.max() * 1e-4
+    assert hi >= f.max()
+    plt.close(ax.figure)
+    still = ds.assign(grain_body_force=ds["grain_body_force"] * 0.0)
+    axes = plot_stress_force(still)
+    assert axes[1].get_xscale() == "linear"
+    assert any(t.get_text() == "no grains in the air" for t in axes[1].texts)
+    check_legible(axes[1].figure, FULL_WIDTH)
+    plt.close(axes[1].figure)

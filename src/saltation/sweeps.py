@@ -72,10 +72,16 @@ class Task:
         Keyword data passed to the task function: JSON-serialisable values
         or numpy arrays (an array enters the task's hash by a digest of its
         bytes, and is passed to the worker as it is).
+    cost : float
+        Expected cost relative to the other tasks (1). A local pool starts
+        the costliest tasks first, so that a long task does not start last
+        and set the sweep's time alone; it changes neither the results
+        (their order, seeds and hashes do not depend on it) nor the store.
     """
 
     key: Any
     params: dict[str, Any] = field(default_factory=dict)
+    cost: float = 1.0
 
 
 class SweepResults(list):
@@ -453,23 +459,38 @@ def _run_pool(nworkers, fn, tasks, todo, seeds, initializer, mp_context, finish)
     error stops the pool at once, keeping the parts already saved by ``finish``."""
     from functools import partial
 
-    if initializer is not None and _forks(mp_context):
+    import gc
+
+    forks = _forks(mp_context)
+    if initializer is not None and forks:
         # forked workers inherit what the initializer loaded here (the compiled
         # kernels), so each of them starts without loading them again
         initializer()
-    ex = ProcessPoolExecutor(max_workers=nworkers, initializer=partial(_worker_start, os.getpid(), initializer),
-                             mp_context=mp_context)
+    # forked workers share this process's memory page by page until they
+    # write to it, and a collection writes to every object it walks: frozen,
+    # the inherited objects are neither walked nor copied by the workers
+    thaw = forks and gc.get_freeze_count() == 0
+    if forks:
+        gc.freeze()
+    # costliest first (longest-processing-time order); ties keep the task order
+    order = sorted(todo, key=lambda i: -float(tasks[i].cost))
     try:
-        pending = {ex.submit(_call, fn, tasks[i].params, seeds[i]): i for i in todo}
-        while pending:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                i = pending.pop(fut)
-                finish(i, fut.result())
-    except BaseException:
-        _stop_pool(ex)
-        raise
-    ex.shutdown(wait=True)
+        ex = ProcessPoolExecutor(max_workers=nworkers, initializer=partial(_worker_start, os.getpid(), initializer),
+                                 mp_context=mp_context)
+        try:
+            pending = {ex.submit(_call, fn, tasks[i].params, seeds[i]): i for i in order}
+            while pending:
+                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    i = pending.pop(fut)
+                    finish(i, fut.result())
+        except BaseException:
+            _stop_pool(ex)
+            raise
+        ex.shutdown(wait=True)
+    finally:
+        if thaw:
+            gc.unfreeze()
 
 
 #: how long to wait for a Dask scheduler to answer

@@ -25,13 +25,16 @@ from typing import Any
 
 import sys
 
-import matplotlib
+from .._startup import collector_paused
 
-if "ipykernel" not in sys.modules:  # notebooks keep their inline backend
-    matplotlib.use("Agg")
+with collector_paused():  # the imports make no garbage cycles (see saltation._startup)
+    import matplotlib
 
-import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
+    if "ipykernel" not in sys.modules:  # notebooks keep their inline backend
+        matplotlib.use("Agg")
+
+    import numpy as np  # noqa: E402
+    import xarray as xr  # noqa: E402
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ import numpy as np
 import xarray as xr
 
 from ..wind import log_law
-from .style import figure_legend, label, new_figure, seconds, styled, time_panels, write_all
+from .style import figure_legend, floored, label, new_figure, no_transport, seconds, styled, time_panels, write_all
 
 
 def _time_rates_label() -> str:
@@ -83,12 +83,17 @@ def plot_stress_force(ds: xr.Dataset, axes=None, width="full"):
     axes[0].set_xlabel(label("fluid_shear_stress", "shear stress"))
     axes[0].set_ylabel(label("z", "height z"))
     f = ds["grain_body_force"].values
-    pos = np.where(f > 0, f, np.nan)
-    neg = np.where(f < 0, -f, np.nan)
+    # |F_x| down to eight decades below its peak (the tail above the highest hops reaches 1e-45)
+    _, floor = floored(np.abs(f))
+    pos = np.where(f > floor, f, np.nan)
+    neg = np.where(-f > floor, -f, np.nan)
     axes[1].plot(pos, z, color="C2", label="$F_x$ > 0")
     if np.any(np.isfinite(neg)):
         axes[1].plot(neg, z, color="C2", ls="--", label="$F_x$ < 0 (magnitude)")
-    axes[1].set_xscale("log")
+    if floor > 0.0:
+        axes[1].set_xscale("log")
+    else:  # a run without transport: nothing to draw on a log axis
+        no_transport(axes[1])
     axes[1].set_xlabel(label("grain_body_force", "grain body force |$F_x$|"))
     figure_legend(axes[0].figure, axes)
     return axes
@@ -102,16 +107,13 @@ def plot_vertical_profiles(ds: xr.Dataset, axes=None, width="full"):
     z = ds["z"].values
     for ax, name, lab, c in ((axes[0], "concentration", "concentration", "C0"),
                              (axes[1], "mass_flux_density", "mass-flux density", "C1")):
-        v = ds[name].values
-        # eight decades below the peak: the thin tails of the top lift-off
-        # bins reach absurdly small values (1e-50) that would set the axis
-        floor = 1e-8 * np.nanmax(v) if np.any(v > 0) else 0.0
-        ax.plot(np.where(v > floor, v, np.nan), z, color=c, label=lab)
+        # eight decades below the peak (see floored)
+        shown, floor = floored(ds[name].values)
+        ax.plot(shown, z, color=c, label=lab)
         if floor > 0.0:
             ax.set_xscale("log")
         else:  # a run without transport: nothing to draw on a log axis
-            ax.set_xlim(0.0, 1.0)
-            ax.text(0.5, 0.5, "no grains in the air", transform=ax.transAxes, ha="center", va="center")
+            no_transport(ax)
         ax.set_yscale("log")
         ax.set_ylim(z[0], z[-1])
         ax.set_xlabel(label(name, lab))

@@ -13,7 +13,9 @@ says what it shows and in which units.
 Figures written to files are drawn inside :func:`for_files`: they are laid
 out once, at the resolution of the file, and :func:`save` renders that
 layout (the text is measured once, not once for the screen and again for
-the file).
+the file). The layout draw cannot also be the picture: an axis picks its
+ticks for the size it had when the draw began, so the picture is drawn
+after the layout.
 """
 
 from __future__ import annotations
@@ -29,11 +31,14 @@ from typing import Any
 
 import sys
 
-import matplotlib
+from .._startup import collector_paused
 
-if "ipykernel" not in sys.modules:  # notebooks keep their inline backend
-    matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+with collector_paused():  # the imports make no garbage cycles (see saltation._startup)
+    import matplotlib
+
+    if "ipykernel" not in sys.modules:  # notebooks keep their inline backend
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: E402
 
 #: a journal column, inches (8.5 cm)
 COLUMN_WIDTH = 8.5 / 2.54
@@ -354,7 +359,16 @@ _JOBS: list[tuple[Callable[[], Any], Path]] = []
 
 
 def _write_job(params: dict, seed: int) -> dict[str, str]:
-    """Sweep task: draw and write the figure ``params["index"]`` of :data:`_JOBS`."""
+    """Sweep task: draw and write the figure ``params["index"]`` of :data:`_JOBS`.
+
+    It runs in a process forked for the figures, which ends with them: the
+    collector is left off there (the figures' garbage, a few MB each, goes
+    with the process), since walking matplotlib's many objects again and
+    again costs a quarter of the drawing.
+    """
+    import gc
+
+    gc.disable()
     draw, path = _JOBS[int(params["index"])]
     with for_files():
         fig = draw()
@@ -412,6 +426,31 @@ def write_all(jobs: list[tuple[Callable[[], Any], str | Path]], workers: int | N
     finally:
         _JOBS = []
     return [Path(r["path"]) for r in done]
+
+
+#: decades below its largest value that the log axis of a profile shows: the thin tails of the
+#: top lift-off bins reach absurdly small values (1e-45 and less) that would set the axis
+PROFILE_DECADES = 8
+
+
+def floored(values, decades: float = PROFILE_DECADES):
+    """``(shown, floor)``: ``values`` where above ``decades`` decades below their largest value, NaN elsewhere.
+
+    ``floor`` is the largest value times ``10**-decades`` (same units as
+    ``values``), or 0 when no value is positive (then nothing is shown:
+    every value is NaN).
+    """
+    import numpy as np
+
+    v = np.asarray(values, dtype=float)
+    floor = 10.0 ** -decades * np.nanmax(v) if np.any(v > 0) else 0.0
+    return np.where(v > floor, v, np.nan) if floor > 0 else np.full_like(v, np.nan), floor
+
+
+def no_transport(ax) -> None:
+    """Mark a log-valued axis of a run without grains in the air: a linear 0-1 axis saying so."""
+    ax.set_xlim(0.0, 1.0)
+    ax.text(0.5, 0.5, "no grains in the air", transform=ax.transAxes, ha="center", va="center")
 
 
 def seconds(da) -> "np.ndarray":
