@@ -197,10 +197,11 @@ def hysteresis(
     air: the usual case, the last stage being below the impact threshold),
     the way up starts from rest, on a model of its own with a grain-free bed
     in balance with the last u* of the way down: the state the way down
-    left, up to the rounding of the wind's relaxation. The two halves are
-    then independent (:func:`hysteresis_loops` runs them at once); their
-    numbers do not depend on which way they were run. Otherwise the way up
-    continues from where the way down stopped.
+    left but for the memory of the wind's relaxation (the steady fluxes of
+    the way up agree with those of one model stepped through the loop to a
+    few parts in 1e5, far inside ``run.tolerance``). The two halves are
+    then independent (:func:`hysteresis_loops` runs them at once). Otherwise
+    the way up continues from where the way down stopped.
 
     Parameters
     ----------
