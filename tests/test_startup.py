@@ -100,3 +100,22 @@ def test_started_as_command_line():
     assert not cli(["python", "-c", "import saltation"])
     assert not cli(["python", "script.py", "saltation"])
     assert not cli(["python"])
+
+
+def test_config_validation_calls_no_jitted_function():
+    """Validating a configuration, [dem] table included, loads no compiled kernel (each costs start-up time)."""
+    code = textwrap.dedent("""
+        from numba.core import dispatcher
+        calls = []
+        original = dispatcher.Dispatcher._compile_for_args
+        def spy(self, *a, **k):
+            calls.append(self.py_func.__qualname__)
+            return original(self, *a, **k)
+        dispatcher.Dispatcher._compile_for_args = spy
+        from saltation import Config
+        Config()
+        Config.model_validate({"dem": {"restitution": 0.8, "dimensions": 3}})
+        print(calls)
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "[]"
