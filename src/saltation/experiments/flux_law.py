@@ -687,7 +687,8 @@ def flux_law(
         source = DESCENT_SOURCE
     elif impact_threshold is not None:
         impact_threshold = require_range("impact_threshold", impact_threshold, 0.0, 10.0, unit="m s-1")
-    extra = [Task(DESCENT_KEY, {"job": "descent", "config": _config_dict(config)})] if source else []
+    # the descent (a spin-up and ten stages, each about as long as one steady point) starts first
+    extra = [Task(DESCENT_KEY, {"job": "descent", "config": _config_dict(config)}, cost=12.0)] if source else []
     ds, found = _steady_sweep(config, ustars, workers, scheduler, parts_dir, progress, extra_tasks=extra)
     lower = math.nan
     if source:
