@@ -107,3 +107,19 @@ def test_dask_scheduler_same_numbers(serial):
                                   dashboard_address=None) as cluster:
         ds = steady_fluxes(CFG, USTARS, scheduler=cluster.scheduler_address)
     _same(serial, ds)
+
+
+def _started(params: dict, seed: int) -> dict:
+    t = time.monotonic()
+    time.sleep(float(params["sleep"]))
+    return {"start": t}
+
+
+def test_costliest_task_starts_first_and_cost_changes_nothing_else():
+    """A local pool starts the tasks in order of decreasing cost (a long task never starts last);
+    the cost is not part of a task's name (hash), seed or place in the results."""
+    tasks = [Task(k, {"sleep": 0.4}) for k in (1, 2)] + [Task(3, {"sleep": 0.4}, cost=5.0)]
+    out = run_sweep(tasks, _started, workers=2)
+    starts = [r["start"] for r in out]
+    assert starts[2] < max(starts[:2])  # one of the cheap ones waited for a free worker, not the costly one
+    assert task_hash(_started, tasks[2]) == task_hash(_started, Task(3, {"sleep": 0.4}))
