@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 # float parameters
@@ -82,6 +83,23 @@ def _repeated(k: int, d: int, nc: int) -> bool:
     return False
 
 
+@njit(cache=True)
+def _neighbour_columns(nc: int):
+    """Periodic neighbour columns k - 1, k, k + 1 of every column k of ``nc``, each once (fewer than three across).
+
+    Returns ``(nb, m)``: ``nb[k, :m[k]]`` are the distinct columns in the
+    order of the offsets -1, 0, 1.
+    """
+    nb = np.zeros((nc, 3), dtype=np.int64)
+    m = np.zeros(nc, dtype=np.int64)
+    for k in range(nc):
+        for d in range(-1, 2):
+            if not _repeated(k, d, nc):
+                nb[k, m[k]] = (k + d) % nc
+                m[k] += 1
+    return nb, m
+
+
 @njit(cache=True, error_model="numpy")
 def build_list(pos, n, p, ip, head, nxt, start, idx, hist, old_start, old_idx, old_hist, have_old, fixed):
     """Build the half Verlet list (pairs i < j closer than ``p[P_RC]``) from a cell list.
@@ -110,10 +128,15 @@ def build_list(pos, n, p, ip, head, nxt, start, idx, hist, old_start, old_idx, o
     ncz = ip[I_NCZ]
     for c in range(ncx * ncy * ncz):
         head[c] = -1
+    cell = np.empty(n, dtype=np.int64)
     for i in range(n):
         c = (_cell_index(pos[i, 2], cz_, ncz) * ncy + _cell_index(pos[i, 1], cy_, ncy)) * ncx + _cell_index(pos[i, 0], cx_, ncx)
+        cell[i] = c
         nxt[i] = head[c]
         head[c] = i
+    # the distinct neighbour columns of every column, in the order of the offsets -1, 0, 1
+    nbx, mx = _neighbour_columns(ncx)
+    nby, my = _neighbour_columns(ncy)
     cap = idx.shape[0]
     count = 0
     for i in range(n):
@@ -122,21 +145,18 @@ def build_list(pos, n, p, ip, head, nxt, start, idx, hist, old_start, old_idx, o
         xi = pos[i, 0]
         yi = pos[i, 1]
         zi = pos[i, 2]
-        kx = _cell_index(xi, cx_, ncx)
-        ky = _cell_index(yi, cy_, ncy)
-        kz = _cell_index(zi, cz_, ncz)
+        c = cell[i]
+        kx = c % ncx
+        ky = (c // ncx) % ncy
+        kz = c // (ncx * ncy)
         for dz in range(-1, 2):
             kzz = kz + dz
             if kzz < 0 or kzz >= ncz:
                 continue
-            for dy in range(-1, 2):
-                if _repeated(ky, dy, ncy):
-                    continue
-                kyy = (ky + dy) % ncy
-                for dx in range(-1, 2):
-                    if _repeated(kx, dx, ncx):
-                        continue
-                    kxx = (kx + dx) % ncx
+            for ay in range(my[ky]):
+                kyy = nby[ky, ay]
+                for ax in range(mx[kx]):
+                    kxx = nbx[kx, ax]
                     j = head[(kzz * ncy + kyy) * ncx + kxx]
                     while j >= 0:
                         if j > i and not (fi and fixed[j]):
@@ -167,7 +187,7 @@ def build_list(pos, n, p, ip, head, nxt, start, idx, hist, old_start, old_idx, o
 
 
 @njit(cache=True, inline="always")
-def pair_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar, p, model, dt):
+def pair_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar, cn, p, model, dt):
     """Contact force on grain i from grain j (or the floor), one step.
 
     Parameters
@@ -188,6 +208,9 @@ def pair_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar,
         Coulomb cap (``xi = -F_t / k_t``) when the contact slips.
     rstar, mstar : float
         Effective radius R_i R_j / (R_i + R_j) (m) and mass (kg).
+    cn : float
+        Normal damping coefficient of the Hooke law, 2 zeta sqrt(k_n m*),
+        kg s-1 (:func:`pair_constants`; not used by Hertz-Mindlin).
     p : float array
         Packed parameters (``P_*``).
     model : int
@@ -211,7 +234,6 @@ def pair_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar,
     uz = dvz - crz - vn * nz
     if model == HOOKE:
         kn = p[P_KN]
-        cn = 2.0 * p[P_ZETA] * math.sqrt(kn * mstar)
         kt = p[P_KTR] * kn
         ct = p[P_CTR] * cn
         fn = kn * delta - cn * vn
@@ -294,7 +316,7 @@ def _rolling(nx, ny, nz, rwx, rwy, rwz, fn, rstar, istar, p, dt):
 
 
 @njit(cache=True, inline="always")
-def contact_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar, p, model, dt):
+def contact_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar, cn, p, model, dt):
     """Force on grain i of one contact and n x F_t: the one code of grain-grain and grain-floor contacts.
 
     The arguments are those of :func:`pair_force`; the floor is an
@@ -309,8 +331,35 @@ def contact_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mst
     cx, cy, cz : float
         n x F_t, N: the torque on i is -R_i (n x F_t), on j -R_j (n x F_t).
     """
-    fn, ftx, fty, ftz = pair_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar, p, model, dt)
+    fn, ftx, fty, ftz = pair_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar, cn, p, model, dt)
     return fn, fn * nx + ftx, fn * ny + fty, fn * nz + ftz, ny * ftz - nz * fty, nz * ftx - nx * ftz, nx * fty - ny * ftx
+
+
+@njit(cache=True, inline="always")
+def hooke_damping(mstar, p):
+    """Normal damping coefficient of the Hooke law, c_n = 2 zeta sqrt(k_n m*), kg s-1 (m* in kg)."""
+    return 2.0 * p[P_ZETA] * math.sqrt(p[P_KN] * mstar)
+
+
+@njit(cache=True, error_model="numpy")
+def pair_constants(n, rad, mass, start, idx, pc, p):
+    """Constants of every listed pair, computed once per list build instead of every step.
+
+    ``pc[k]`` = (R*, m*, c_n) of pair k: effective radius R_i R_j / (R_i + R_j)
+    (m), effective mass m_i m_j / (m_i + m_j) (kg) and the Hooke damping
+    coefficient (:func:`hooke_damping`, kg s-1), by the same arithmetic as
+    an evaluation at the contact, so the forces are the same to the bit.
+    """
+    for i in range(n):
+        ri = rad[i]
+        mi = mass[i]
+        for k in range(start[i], start[i + 1]):
+            j = idx[k]
+            rj = rad[j]
+            mstar = mi * mass[j] / (mi + mass[j])
+            pc[k, 0] = ri * rj / (ri + rj)
+            pc[k, 1] = mstar
+            pc[k, 2] = hooke_damping(mstar, p)
 
 
 @njit(cache=True, error_model="numpy")
@@ -320,8 +369,17 @@ def compute_forces(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, 
     Updates the tangential histories ``hist`` (per listed pair) and ``whist``
     (per grain, against the floor), counts contacts per grain in ``ncont``
     and applies the absorbing layer's drag. Pairs of two frozen grains are
-    not in the list (:func:`build_list`).
+    not in the list (:func:`build_list`). (The time loop calls
+    :func:`forces_with` with the pair constants of its list.)
     """
+    pc = np.empty((max(start[n], 1), 3))
+    pair_constants(n, rad, mass, start, idx, pc, p)
+    forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, start, idx, hist, pc, whist, p, ip, n)
+
+
+@njit(cache=True, error_model="numpy")
+def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, start, idx, hist, pc, whist, p, ip, n):
+    """:func:`compute_forces` with the pair constants ``pc`` (:func:`pair_constants`) of the list given."""
     Lx = p[P_LX]
     Ly = p[P_LY] if ip[I_PERY] else 0.0
     dt = p[P_DT]
@@ -356,21 +414,21 @@ def compute_forces(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, 
             sr = ri + rj
             r2 = dx * dx + dy * dy + dz * dz
             if r2 >= sr * sr:
-                hist[k, 0] = 0.0
-                hist[k, 1] = 0.0
-                hist[k, 2] = 0.0
+                if hist[k, 0] != 0.0 or hist[k, 1] != 0.0 or hist[k, 2] != 0.0:
+                    hist[k, 0] = 0.0
+                    hist[k, 1] = 0.0
+                    hist[k, 2] = 0.0
                 continue
             r = math.sqrt(r2)
             nx = dx / r
             ny = dy / r
             nz = dz / r
-            rstar = ri * rj / sr
-            mstar = mass[i] * mass[j] / (mass[i] + mass[j])
+            rstar = pc[k, 0]
             fn, fx, fy, fz, cx, cy, cz = contact_force(
                 nx, ny, nz, sr - r,
                 vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], vel[i, 2] - vel[j, 2],
                 ri * omg[i, 0] + rj * omg[j, 0], ri * omg[i, 1] + rj * omg[j, 1], ri * omg[i, 2] + rj * omg[j, 2],
-                hist, k, rstar, mstar, p, model, dt,
+                hist, k, rstar, pc[k, 1], pc[k, 2], p, model, dt,
             )
             frc[i, 0] += fx
             frc[i, 1] += fy
@@ -407,7 +465,8 @@ def compute_forces(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, 
         if zi < ri and not fixed[i]:
             fn, fx, fy, fz, cx, cy, cz = contact_force(
                 0.0, 0.0, 1.0, ri - zi, vel[i, 0], vel[i, 1], vel[i, 2],
-                ri * omg[i, 0], ri * omg[i, 1], ri * omg[i, 2], whist, i, ri, mass[i], p, model, dt,
+                ri * omg[i, 0], ri * omg[i, 1], ri * omg[i, 2], whist, i, ri, mass[i], hooke_damping(mass[i], p), p, model,
+                dt,
             )
             frc[i, 0] += fx
             frc[i, 1] += fy
@@ -523,6 +582,8 @@ def integrate(
     cap = hlists.shape[1]
     park = 1.0e4 * Lx
 
+    # constants of the listed pairs (R*, m*, c_n), recomputed at every build
+    pc = np.empty((cap, 3))
     cur = cnt[C_REBUILDS] & 1
     if cnt[C_NPAIRS] < 0:
         npairs = build_list(
@@ -537,6 +598,7 @@ def integrate(
                 xref[i, a] = pos[i, a]
     if nsteps == 0:
         return 0
+    pair_constants(n, rad, mass, ilists[cur, cap:], ilists[cur, :cap], pc, p)
 
     taken = 0
     for _ in range(nsteps):
@@ -576,11 +638,12 @@ def integrate(
             cur = new
             cnt[C_NPAIRS] = npairs
             cnt[C_REBUILDS] += 1
+            pair_constants(n, rad, mass, ilists[cur, cap:], ilists[cur, :cap], pc, p)
             for i in range(n):
                 for a in range(3):
                     xref[i, a] = pos[i, a]
-        compute_forces(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI,
-                       ilists[cur, cap:], ilists[cur, :cap], hlists[cur], whist, p, ip, n)
+        forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI,
+                    ilists[cur, cap:], ilists[cur, :cap], hlists[cur], pc, whist, p, ip, n)
         # second half kick
         for i in range(n):
             if not fixed[i]:
