@@ -374,12 +374,20 @@ def compute_forces(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, 
     """
     pc = np.empty((max(start[n], 1), 3))
     pair_constants(n, rad, mass, start, idx, pc, p)
-    forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, start, idx, hist, pc, whist, p, ip, n)
+    m = max(start[n], 1)
+    forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, start, idx, hist, pc,
+                np.empty((m, 2), dtype=np.int64), np.empty((m, 4)), whist, p, ip, n)
 
 
 @njit(cache=True, error_model="numpy")
-def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, start, idx, hist, pc, whist, p, ip, n):
-    """:func:`compute_forces` with the pair constants ``pc`` (:func:`pair_constants`) of the list given."""
+def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, start, idx, hist, pc, ck, cd, whist, p, ip, n):
+    """:func:`compute_forces` with the pair constants ``pc`` (:func:`pair_constants`) of the list given.
+
+    ``ck`` (cap, 2) int64 and ``cd`` (cap, 4) float64 are work space (the
+    touching pairs' list index and grain i, and their separation and its
+    square): the pairs are first screened without branches, then only the
+    contacts are evaluated, in list order, so the sums are the same.
+    """
     Lx = p[P_LX]
     Ly = p[P_LY] if ip[I_PERY] else 0.0
     dt = p[P_DT]
@@ -400,6 +408,9 @@ def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, sta
         trq[i, 1] = 0.0
         trq[i, 2] = 0.0
         ncont[i] = 0
+    # pass 1, without branches: separations of all listed pairs; the touching ones are
+    # gathered in list order into (ck, cd), the history of the others is cleared
+    m = 0
     for i in range(n):
         xi = pos[i, 0]
         yi = pos[i, 1]
@@ -410,54 +421,70 @@ def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, sta
             dx = _wrap(xi - pos[j, 0], Lx)
             dy = _wrap(yi - pos[j, 1], Ly)
             dz = zi - pos[j, 2]
-            rj = rad[j]
-            sr = ri + rj
+            sr = ri + rad[j]
             r2 = dx * dx + dy * dy + dz * dz
-            if r2 >= sr * sr:
-                if hist[k, 0] != 0.0 or hist[k, 1] != 0.0 or hist[k, 2] != 0.0:
-                    hist[k, 0] = 0.0
-                    hist[k, 1] = 0.0
-                    hist[k, 2] = 0.0
-                continue
-            r = math.sqrt(r2)
-            nx = dx / r
-            ny = dy / r
-            nz = dz / r
-            rstar = pc[k, 0]
-            fn, fx, fy, fz, cx, cy, cz = contact_force(
-                nx, ny, nz, sr - r,
-                vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], vel[i, 2] - vel[j, 2],
-                ri * omg[i, 0] + rj * omg[j, 0], ri * omg[i, 1] + rj * omg[j, 1], ri * omg[i, 2] + rj * omg[j, 2],
-                hist, k, rstar, pc[k, 1], pc[k, 2], p, model, dt,
+            touch = r2 < sr * sr
+            ck[m, 0] = k
+            ck[m, 1] = i
+            cd[m, 0] = dx
+            cd[m, 1] = dy
+            cd[m, 2] = dz
+            cd[m, 3] = r2
+            m += 1 if touch else 0
+            hist[k, 0] = hist[k, 0] if touch else 0.0
+            hist[k, 1] = hist[k, 1] if touch else 0.0
+            hist[k, 2] = hist[k, 2] if touch else 0.0
+    # pass 2: the contacts, in list order
+    for c in range(m):
+        k = ck[c, 0]
+        i = ck[c, 1]
+        j = idx[k]
+        dx = cd[c, 0]
+        dy = cd[c, 1]
+        dz = cd[c, 2]
+        r2 = cd[c, 3]
+        ri = rad[i]
+        rj = rad[j]
+        sr = ri + rj
+        r = math.sqrt(r2)
+        nx = dx / r
+        ny = dy / r
+        nz = dz / r
+        rstar = pc[k, 0]
+        fn, fx, fy, fz, cx, cy, cz = contact_force(
+            nx, ny, nz, sr - r,
+            vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], vel[i, 2] - vel[j, 2],
+            ri * omg[i, 0] + rj * omg[j, 0], ri * omg[i, 1] + rj * omg[j, 1], ri * omg[i, 2] + rj * omg[j, 2],
+            hist, k, rstar, pc[k, 1], pc[k, 2], p, model, dt,
+        )
+        frc[i, 0] += fx
+        frc[i, 1] += fy
+        frc[i, 2] += fz
+        frc[j, 0] -= fx
+        frc[j, 1] -= fy
+        frc[j, 2] -= fz
+        # torque (-R_i n) x F_t on i and (R_j n) x (-F_t) on j
+        trq[i, 0] -= ri * cx
+        trq[i, 1] -= ri * cy
+        trq[i, 2] -= ri * cz
+        trq[j, 0] -= rj * cx
+        trq[j, 1] -= rj * cy
+        trq[j, 2] -= rj * cz
+        if p[P_MUR] > 0.0:
+            ii = 1.0 / invI[i] if invI[i] > 0.0 else 1e300
+            ij = 1.0 / invI[j] if invI[j] > 0.0 else 1e300
+            mx, my, mz = _rolling(
+                nx, ny, nz, omg[i, 0] - omg[j, 0], omg[i, 1] - omg[j, 1], omg[i, 2] - omg[j, 2],
+                fn, rstar, ii * ij / (ii + ij), p, dt,
             )
-            frc[i, 0] += fx
-            frc[i, 1] += fy
-            frc[i, 2] += fz
-            frc[j, 0] -= fx
-            frc[j, 1] -= fy
-            frc[j, 2] -= fz
-            # torque (-R_i n) x F_t on i and (R_j n) x (-F_t) on j
-            trq[i, 0] -= ri * cx
-            trq[i, 1] -= ri * cy
-            trq[i, 2] -= ri * cz
-            trq[j, 0] -= rj * cx
-            trq[j, 1] -= rj * cy
-            trq[j, 2] -= rj * cz
-            if p[P_MUR] > 0.0:
-                ii = 1.0 / invI[i] if invI[i] > 0.0 else 1e300
-                ij = 1.0 / invI[j] if invI[j] > 0.0 else 1e300
-                mx, my, mz = _rolling(
-                    nx, ny, nz, omg[i, 0] - omg[j, 0], omg[i, 1] - omg[j, 1], omg[i, 2] - omg[j, 2],
-                    fn, rstar, ii * ij / (ii + ij), p, dt,
-                )
-                trq[i, 0] += mx
-                trq[i, 1] += my
-                trq[i, 2] += mz
-                trq[j, 0] -= mx
-                trq[j, 1] -= my
-                trq[j, 2] -= mz
-            ncont[i] += 1
-            ncont[j] += 1
+            trq[i, 0] += mx
+            trq[i, 1] += my
+            trq[i, 2] += mz
+            trq[j, 0] -= mx
+            trq[j, 1] -= my
+            trq[j, 2] -= mz
+        ncont[i] += 1
+        ncont[j] += 1
     # flat floor at z = 0 (an immovable grain of infinite radius): normal (0, 0, 1)
     for i in range(n):
         zi = pos[i, 2]
@@ -584,6 +611,8 @@ def integrate(
 
     # constants of the listed pairs (R*, m*, c_n), recomputed at every build
     pc = np.empty((cap, 3))
+    ck = np.empty((cap, 2), dtype=np.int64)
+    cd = np.empty((cap, 4))
     cur = cnt[C_REBUILDS] & 1
     if cnt[C_NPAIRS] < 0:
         npairs = build_list(
@@ -643,7 +672,7 @@ def integrate(
                 for a in range(3):
                     xref[i, a] = pos[i, a]
         forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI,
-                    ilists[cur, cap:], ilists[cur, :cap], hlists[cur], pc, whist, p, ip, n)
+                    ilists[cur, cap:], ilists[cur, :cap], hlists[cur], pc, ck, cd, whist, p, ip, n)
         # second half kick
         for i in range(n):
             if not fixed[i]:
