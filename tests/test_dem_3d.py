@@ -151,16 +151,16 @@ def test_history_is_rotated_onto_the_tangent_plane_and_capped():
     h0 = np.array([[1e-6, 2e-6, 3e-6]])
     h = h0.copy()
     delta = 1e-6
-    fn, fx, fy, fz = K.pair_force(*n, delta, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, h, 0, p.radius / 2, p.mass / 2, K.hooke_damping(p.mass / 2, prm), prm, K.HOOKE,
-                         p.time_step)
+    fn, fx, fy, fz = K.pair_force(*n, delta, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, h, 0, p.radius / 2, p.mass / 2, K.hooke_damping(p.mass / 2, prm), prm,
+                                  K.HOOKE, p.time_step)
     assert abs(h[0] @ n) < 1e-20
     assert np.linalg.norm(h[0]) == pytest.approx(np.linalg.norm(h0[0]), rel=1e-12)
     assert np.allclose([fx, fy, fz], -p.kt * h[0], rtol=1e-12)
     # small mu: capped, history reset so that the spring alone carries the cap
     prm[K.P_MU] = 0.01
     h = h0.copy()
-    fn, fx, fy, fz = K.pair_force(*n, delta, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, h, 0, p.radius / 2, p.mass / 2, K.hooke_damping(p.mass / 2, prm), prm, K.HOOKE,
-                         p.time_step)
+    fn, fx, fy, fz = K.pair_force(*n, delta, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, h, 0, p.radius / 2, p.mass / 2, K.hooke_damping(p.mass / 2, prm), prm,
+                                  K.HOOKE, p.time_step)
     ft = np.array([fx, fy, fz])
     assert np.linalg.norm(ft) == pytest.approx(0.01 * fn, rel=1e-12)
     assert np.allclose(h[0], -ft / p.kt, rtol=1e-12)
@@ -179,8 +179,8 @@ def test_history_turns_with_a_rolling_contact():
     for k in range(1, nsteps + 1):
         phi = 0.5 * math.pi * k / nsteps
         n = (math.cos(phi), math.sin(phi), 0.0)
-        K.pair_force(*n, 1e-6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, h, 0, p.radius / 2, p.mass / 2, K.hooke_damping(p.mass / 2, prm), prm, K.HOOKE,
-                         p.time_step)
+        K.pair_force(*n, 1e-6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, h, 0, p.radius / 2, p.mass / 2, K.hooke_damping(p.mass / 2, prm), prm,
+                                  K.HOOKE, p.time_step)
     assert np.allclose(h[0], [-2e-6, 0.0, 0.0], rtol=0, atol=1e-15)
 
 

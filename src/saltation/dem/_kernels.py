@@ -33,8 +33,16 @@ from __future__ import annotations
 
 import math
 
+import llvmlite.binding as _llvm
 import numpy as np
 from numba import njit
+
+# The loop of the contact law reads and writes some twenty rows of one work array; LLVM
+# vectorises it only with runtime checks that those rows do not overlap, more than its
+# defaults allow. Raising the limits only lets the compiler add such checks: it never
+# changes a result (every lane does the scalar's IEEE arithmetic).
+_llvm.set_option("", "-runtime-memory-check-threshold=1000")
+_llvm.set_option("", "-vectorize-memory-check-threshold=1000")
 
 # float parameters
 (P_LX, P_LY, P_KN, P_ZETA, P_KTR, P_CTR, P_MU, P_MUR, P_DT, P_GX, P_GY, P_GZ, P_SKIN, P_RC, P_CX, P_CY, P_CZ, P_G,
@@ -47,6 +55,9 @@ NI = 13
 # counters
 C_STEP, C_CONTACT, C_REBUILDS, C_DONE, C_NPAIRS = range(5)
 NC = 5
+# rows of the contacts' work array (:func:`forces_with`)
+W_DX, W_DY, W_DZ, W_R2, W_SR, W_DV, W_W, W_H, W_RS, W_MS, W_CN, W_N, W_FN, W_FT = 0, 1, 2, 3, 4, 5, 8, 11, 14, 15, 16, 17, 20, 21
+NW = 24
 #: contact models (``ip[I_MODEL]``)
 HOOKE, HERTZ_MINDLIN = 0, 1
 
@@ -187,8 +198,8 @@ def build_list(pos, n, p, ip, head, nxt, start, idx, hist, old_start, old_idx, o
 
 
 @njit(cache=True, inline="always")
-def pair_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar, cn, p, model, dt):
-    """Contact force on grain i from grain j (or the floor), one step.
+def contact_law(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h0, h1, h2, rstar, mstar, cn, law, model, dt):
+    """Contact force on grain i from grain j (or the floor), one step: the contact law.
 
     Parameters
     ----------
@@ -200,19 +211,16 @@ def pair_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar,
         v_i - v_j, m s-1.
     wx, wy, wz : float
         R_i omega_i + R_j omega_j, m s-1 (rad s-1 times m).
-    h : (cap, 3) array, k : int
+    h0, h1, h2 : float
         Tangential elastic displacement (history) vector of the contact, m,
-        updated in place: first re-projected onto the current tangent plane
-        with its length kept (the rotation of the contact frame), then
-        incremented by the tangential slip times dt, and reset to the
-        Coulomb cap (``xi = -F_t / k_t``) when the contact slips.
+        before the step.
     rstar, mstar : float
         Effective radius R_i R_j / (R_i + R_j) (m) and mass (kg).
     cn : float
         Normal damping coefficient of the Hooke law, 2 zeta sqrt(k_n m*),
         kg s-1 (:func:`pair_constants`; not used by Hertz-Mindlin).
-    p : float array
-        Packed parameters (``P_*``).
+    law : tuple
+        The law's constants, :func:`law_constants`.
     model : int
         :data:`HOOKE` or :data:`HERTZ_MINDLIN`.
     dt : float
@@ -223,6 +231,17 @@ def pair_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar,
     fn, ftx, fty, ftz : float
         Normal force (N, positive repulsive) and the tangential force vector
         (N) on i.
+    h0, h1, h2 : float
+        The history after the step, m: first re-projected onto the current
+        tangent plane with its length kept (the rotation of the contact
+        frame), then incremented by the tangential slip times dt, and reset
+        to the Coulomb cap (``xi = -F_t / k_t``) when the contact slips.
+
+    Notes
+    -----
+    The cases are chosen by selects, not jumps, so that a loop over many
+    contacts can be vectorised; the numbers are those of the plain
+    ``if``/``else`` form.
     """
     vn = dvx * nx + dvy * ny + dvz * nz
     # relative velocity of the contact points: v_i - v_j - (R_i w_i + R_j w_j) x n
@@ -232,57 +251,71 @@ def pair_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar,
     ux = dvx - crx - vn * nx
     uy = dvy - cry - vn * ny
     uz = dvz - crz - vn * nz
+    kn, ktr, ctr, mu, estar, gstar, beta = law
     if model == HOOKE:
-        kn = p[P_KN]
-        kt = p[P_KTR] * kn
-        ct = p[P_CTR] * cn
+        kt = ktr * kn
+        ct = ctr * cn
         fn = kn * delta - cn * vn
     else:
         # Hertz normal, Mindlin tangential (Tsuji et al. 1992; Di Renzo & Di Maio 2004)
         a = math.sqrt(rstar * delta)
-        sn = 2.0 * p[P_ESTAR] * a
-        kt = 8.0 * p[P_GSTAR] * a
-        cn = 2.0 * math.sqrt(5.0 / 6.0) * p[P_BETA] * math.sqrt(sn * mstar)
-        ct = 2.0 * math.sqrt(5.0 / 6.0) * p[P_BETA] * math.sqrt(kt * mstar)
+        sn = 2.0 * estar * a
+        kt = 8.0 * gstar * a
+        cn = 2.0 * math.sqrt(5.0 / 6.0) * beta * math.sqrt(sn * mstar)
+        ct = 2.0 * math.sqrt(5.0 / 6.0) * beta * math.sqrt(kt * mstar)
         fn = (2.0 / 3.0) * sn * delta - cn * vn
     # rotate the history onto the tangent plane, keeping its length
-    h0 = h[k, 0]
-    h1 = h[k, 1]
-    h2 = h[k, 2]
     old2 = h0 * h0 + h1 * h1 + h2 * h2
-    if old2 > 0.0:
-        hn = h0 * nx + h1 * ny + h2 * nz
-        h0 -= hn * nx
-        h1 -= hn * ny
-        h2 -= hn * nz
-        new2 = h0 * h0 + h1 * h1 + h2 * h2
-        if new2 > 0.0:
-            s = math.sqrt(old2 / new2)
-            h0 *= s
-            h1 *= s
-            h2 *= s
+    hn = h0 * nx + h1 * ny + h2 * nz
+    t0 = h0 - hn * nx
+    t1 = h1 - hn * ny
+    t2 = h2 - hn * nz
+    new2 = t0 * t0 + t1 * t1 + t2 * t2
+    had = old2 > 0.0
+    scale = had and new2 > 0.0
+    s = math.sqrt(old2 / (new2 if scale else 1.0))
+    h0 = (t0 * s if scale else t0) if had else h0
+    h1 = (t1 * s if scale else t1) if had else h1
+    h2 = (t2 * s if scale else t2) if had else h2
     h0 += ux * dt
     h1 += uy * dt
     h2 += uz * dt
     ftx = -kt * h0 - ct * ux
     fty = -kt * h1 - ct * uy
     ftz = -kt * h2 - ct * uz
-    capf = p[P_MU] * fn if fn > 0.0 else 0.0
+    capf = mu * fn if fn > 0.0 else 0.0
     ft2 = ftx * ftx + fty * fty + ftz * ftz
-    if ft2 > capf * capf:
-        if ft2 > 0.0:
-            s = capf / math.sqrt(ft2)
-            ftx *= s
-            fty *= s
-            ftz *= s
-        if kt > 0.0:
-            h0 = -ftx / kt
-            h1 = -fty / kt
-            h2 = -ftz / kt
-        else:
-            h0 = 0.0
-            h1 = 0.0
-            h2 = 0.0
+    # slipping (ft2 > capf^2 >= 0, so ft2 > 0): the force is capped, the spring carries the cap
+    slip = ft2 > capf * capf
+    s = capf / math.sqrt(ft2 if slip else 1.0)
+    ftx = ftx * s if slip else ftx
+    fty = fty * s if slip else fty
+    ftz = ftz * s if slip else ftz
+    spring = kt > 0.0
+    kd = kt if spring else 1.0
+    h0 = ((-ftx / kd) if spring else 0.0) if slip else h0
+    h1 = ((-fty / kd) if spring else 0.0) if slip else h1
+    h2 = ((-ftz / kd) if spring else 0.0) if slip else h2
+    return fn, ftx, fty, ftz, h0, h1, h2
+
+
+@njit(cache=True, inline="always")
+def law_constants(p):
+    """The contact law's constants from the packed parameters: (k_n, k_t/k_n, c_t/c_n, mu, E*, G*, beta)."""
+    return p[P_KN], p[P_KTR], p[P_CTR], p[P_MU], p[P_ESTAR], p[P_GSTAR], p[P_BETA]
+
+
+@njit(cache=True, inline="always")
+def pair_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar, cn, p, model, dt):
+    """:func:`contact_law` with the history kept in row ``k`` of ``h`` ((cap, 3) array, m), updated in place.
+
+    Returns
+    -------
+    fn, ftx, fty, ftz : float
+        Normal force (N) and tangential force vector (N) on i.
+    """
+    fn, ftx, fty, ftz, h0, h1, h2 = contact_law(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h[k, 0], h[k, 1], h[k, 2],
+                                                rstar, mstar, cn, law_constants(p), model, dt)
     h[k, 0] = h0
     h[k, 1] = h1
     h[k, 2] = h2
@@ -332,7 +365,14 @@ def contact_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mst
         n x F_t, N: the torque on i is -R_i (n x F_t), on j -R_j (n x F_t).
     """
     fn, ftx, fty, ftz = pair_force(nx, ny, nz, delta, dvx, dvy, dvz, wx, wy, wz, h, k, rstar, mstar, cn, p, model, dt)
-    return fn, fn * nx + ftx, fn * ny + fty, fn * nz + ftz, ny * ftz - nz * fty, nz * ftx - nx * ftz, nx * fty - ny * ftx
+    fx, fy, fz, cx, cy, cz = _resolve(nx, ny, nz, fn, ftx, fty, ftz)
+    return fn, fx, fy, fz, cx, cy, cz
+
+
+@njit(cache=True, inline="always")
+def _resolve(nx, ny, nz, fn, ftx, fty, ftz):
+    """Contact force on i, F_n n + F_t (N), and n x F_t (N) from the normal and the law's forces."""
+    return fn * nx + ftx, fn * ny + fty, fn * nz + ftz, ny * ftz - nz * fty, nz * ftx - nx * ftz, nx * fty - ny * ftx
 
 
 @njit(cache=True, inline="always")
@@ -376,17 +416,44 @@ def compute_forces(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, 
     pair_constants(n, rad, mass, start, idx, pc, p)
     m = max(start[n], 1)
     forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, start, idx, hist, pc,
-                np.empty((m, 2), dtype=np.int64), np.empty((m, 4)), whist, p, ip, n)
+                np.empty((2, m), dtype=np.int64), np.empty((NW, m)), whist, p, ip, n)
+
+
+@njit(cache=True, inline="always")
+def _law_columns(cw, m, law, model, dt):
+    """:func:`contact_law` for the contacts in columns 0..m-1 of the work array ``cw`` (``W_*`` rows), in place."""
+    for c in range(m):
+        r = math.sqrt(cw[W_R2, c])
+        nx = cw[W_DX, c] / r
+        ny = cw[W_DY, c] / r
+        nz = cw[W_DZ, c] / r
+        fn, ftx, fty, ftz, h0, h1, h2 = contact_law(
+            nx, ny, nz, cw[W_SR, c] - r, cw[W_DV, c], cw[W_DV + 1, c], cw[W_DV + 2, c],
+            cw[W_W, c], cw[W_W + 1, c], cw[W_W + 2, c], cw[W_H, c], cw[W_H + 1, c], cw[W_H + 2, c],
+            cw[W_RS, c], cw[W_MS, c], cw[W_CN, c], law, model, dt,
+        )
+        cw[W_N, c] = nx
+        cw[W_N + 1, c] = ny
+        cw[W_N + 2, c] = nz
+        cw[W_FN, c] = fn
+        cw[W_FT, c] = ftx
+        cw[W_FT + 1, c] = fty
+        cw[W_FT + 2, c] = ftz
+        cw[W_H, c] = h0
+        cw[W_H + 1, c] = h1
+        cw[W_H + 2, c] = h2
 
 
 @njit(cache=True, error_model="numpy")
-def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, start, idx, hist, pc, ck, cd, whist, p, ip, n):
+def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, start, idx, hist, pc, ck, cw, whist, p, ip, n):
     """:func:`compute_forces` with the pair constants ``pc`` (:func:`pair_constants`) of the list given.
 
-    ``ck`` (cap, 2) int64 and ``cd`` (cap, 4) float64 are work space (the
-    touching pairs' list index and grain i, and their separation and its
-    square): the pairs are first screened without branches, then only the
-    contacts are evaluated, in list order, so the sums are the same.
+    ``ck`` (2, cap) int64 and ``cw`` (NW, cap) float64 are work space, one
+    column per contact (list index and grain i; the ``W_*`` rows). The
+    listed pairs are first screened without branches; the contacts' inputs
+    are then laid out side by side, the contact law runs over them in one
+    loop that the compiler can vectorise, and the forces are summed in list
+    order, so every sum is the same as contact by contact.
     """
     Lx = p[P_LX]
     Ly = p[P_LY] if ip[I_PERY] else 0.0
@@ -409,7 +476,7 @@ def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, sta
         trq[i, 2] = 0.0
         ncont[i] = 0
     # pass 1, without branches: separations of all listed pairs; the touching ones are
-    # gathered in list order into (ck, cd), the history of the others is cleared
+    # gathered in list order into (ck, cw), the history of the others is cleared
     m = 0
     for i in range(n):
         xi = pos[i, 0]
@@ -424,39 +491,51 @@ def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, sta
             sr = ri + rad[j]
             r2 = dx * dx + dy * dy + dz * dz
             touch = r2 < sr * sr
-            ck[m, 0] = k
-            ck[m, 1] = i
-            cd[m, 0] = dx
-            cd[m, 1] = dy
-            cd[m, 2] = dz
-            cd[m, 3] = r2
+            ck[0, m] = k
+            ck[1, m] = i
+            cw[W_DX, m] = dx
+            cw[W_DY, m] = dy
+            cw[W_DZ, m] = dz
+            cw[W_R2, m] = r2
+            cw[W_SR, m] = sr
             m += 1 if touch else 0
             hist[k, 0] = hist[k, 0] if touch else 0.0
             hist[k, 1] = hist[k, 1] if touch else 0.0
             hist[k, 2] = hist[k, 2] if touch else 0.0
-    # pass 2: the contacts, in list order
+    # pass 2: the contacts' velocities, histories and constants side by side
     for c in range(m):
-        k = ck[c, 0]
-        i = ck[c, 1]
+        k = ck[0, c]
+        i = ck[1, c]
         j = idx[k]
-        dx = cd[c, 0]
-        dy = cd[c, 1]
-        dz = cd[c, 2]
-        r2 = cd[c, 3]
         ri = rad[i]
         rj = rad[j]
-        sr = ri + rj
-        r = math.sqrt(r2)
-        nx = dx / r
-        ny = dy / r
-        nz = dz / r
-        rstar = pc[k, 0]
-        fn, fx, fy, fz, cx, cy, cz = contact_force(
-            nx, ny, nz, sr - r,
-            vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], vel[i, 2] - vel[j, 2],
-            ri * omg[i, 0] + rj * omg[j, 0], ri * omg[i, 1] + rj * omg[j, 1], ri * omg[i, 2] + rj * omg[j, 2],
-            hist, k, rstar, pc[k, 1], pc[k, 2], p, model, dt,
-        )
+        for a in range(3):
+            cw[W_DV + a, c] = vel[i, a] - vel[j, a]
+            cw[W_W + a, c] = ri * omg[i, a] + rj * omg[j, a]
+            cw[W_H + a, c] = hist[k, a]
+        cw[W_RS, c] = pc[k, 0]
+        cw[W_MS, c] = pc[k, 1]
+        cw[W_CN, c] = pc[k, 2]
+    # pass 3: the contact law of every contact (one loop that the compiler vectorises)
+    law = law_constants(p)
+    if model == HOOKE:
+        _law_columns(cw, m, law, HOOKE, dt)
+    else:
+        _law_columns(cw, m, law, HERTZ_MINDLIN, dt)
+    # pass 4: forces and torques summed in list order
+    for c in range(m):
+        k = ck[0, c]
+        i = ck[1, c]
+        j = idx[k]
+        ri = rad[i]
+        rj = rad[j]
+        nx = cw[W_N, c]
+        ny = cw[W_N + 1, c]
+        nz = cw[W_N + 2, c]
+        fn = cw[W_FN, c]
+        for a in range(3):
+            hist[k, a] = cw[W_H + a, c]
+        fx, fy, fz, cx, cy, cz = _resolve(nx, ny, nz, fn, cw[W_FT, c], cw[W_FT + 1, c], cw[W_FT + 2, c])
         frc[i, 0] += fx
         frc[i, 1] += fy
         frc[i, 2] += fz
@@ -475,7 +554,7 @@ def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, sta
             ij = 1.0 / invI[j] if invI[j] > 0.0 else 1e300
             mx, my, mz = _rolling(
                 nx, ny, nz, omg[i, 0] - omg[j, 0], omg[i, 1] - omg[j, 1], omg[i, 2] - omg[j, 2],
-                fn, rstar, ii * ij / (ii + ij), p, dt,
+                fn, cw[W_RS, c], ii * ij / (ii + ij), p, dt,
             )
             trq[i, 0] += mx
             trq[i, 1] += my
@@ -611,8 +690,8 @@ def integrate(
 
     # constants of the listed pairs (R*, m*, c_n), recomputed at every build
     pc = np.empty((cap, 3))
-    ck = np.empty((cap, 2), dtype=np.int64)
-    cd = np.empty((cap, 4))
+    ck = np.empty((2, cap), dtype=np.int64)
+    cw = np.empty((NW, cap))
     cur = cnt[C_REBUILDS] & 1
     if cnt[C_NPAIRS] < 0:
         npairs = build_list(
@@ -672,7 +751,7 @@ def integrate(
                 for a in range(3):
                     xref[i, a] = pos[i, a]
         forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI,
-                    ilists[cur, cap:], ilists[cur, :cap], hlists[cur], pc, ck, cd, whist, p, ip, n)
+                    ilists[cur, cap:], ilists[cur, :cap], hlists[cur], pc, ck, cw, whist, p, ip, n)
         # second half kick
         for i in range(n):
             if not fixed[i]:
