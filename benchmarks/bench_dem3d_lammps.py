@@ -22,8 +22,19 @@ Agreement: both codes' trajectories are sampled every 0.1 ms and a bed grain
 counts as ejected when its centre rises ``ejection_height`` (1 D) above the
 local top of the undisturbed bed at any sample (the same rule for both).
 
+Two ratios, both from runs made one after the other in this process:
+
+- **per particle-step** on the fixed set-up above (20 ms at T/50 in both
+  codes), ejecta by the sampled criterion in both;
+- **per impact** with this package's stop rule: the same impacts run as a
+  campaign runs them (:func:`saltation.dem.simulate_impact`: followed until
+  the bed is quiet, from ``quiet_after`` on, at most 20 ms; impactor parked
+  once its rebound is decided), still at T/50, against LAMMPS's 20 ms; the
+  ejecta are then the package's own count (lift-off with an apex at least
+  1 D above the local bed top), compared with LAMMPS's sampled count.
+
 Run: ``python benchmarks/bench_dem3d_lammps.py [--impacts N] [--lmp PATH]``
-(prints both throughputs in particle-steps per second, their ratio and the
+(prints both throughputs in particle-steps per second, the ratios and the
 ejecta counts). Without LAMMPS it says so and stops.
 """
 
@@ -97,6 +108,16 @@ def run_ours(p, bed, speed: float, angle: float, k: int):
     wall = time.perf_counter() - t0
     cpu = time.process_time() - c0
     return wall, cpu, nsteps, s.n, ejected_from_samples(np.array(samples), thr, p), start, v0
+
+
+def run_stop_rule(p, bed, speed: float, angle: float, k: int):
+    """One impact as a campaign runs it (stop rule, parking), at the set-up's T/50: (CPU s, steps, grains, ejecta)."""
+    from saltation.dem import aim, simulate_impact
+
+    q = replace(p, quiet_after=None)  # the package's default earliest stop
+    c0 = time.process_time()
+    out = simulate_impact(bed, speed, angle, aim(q, k), params=q)
+    return time.process_time() - c0, out.steps, out.n_grains, out.ejecta_count, out.duration
 
 
 def lammps_input(p, bed, start, v0, workdir: Path, nsteps: int) -> Path:
@@ -193,13 +214,17 @@ def main() -> None:
     args = ap.parse_args()
     lmp = find_lmp(args.lmp)
     p, bed = setup()
+    print(f"load average at the start: {os.getloadavg()[0]:.1f}")
     print(f"bed: {bed.state.n} spheres ({int(bed.state.fixed.sum())} frozen), dt = {p.time_step:.4g} s, "
           f"{int(round(p.impact_duration / p.time_step))} steps per impact")
-    ours, theirs = [], []
+    ours, theirs, stop = [], [], []
     for k in range(args.impacts):
         wall, cpu, nsteps, n, ej, start, v0 = run_ours(p, bed, args.speed, args.angle, k)
         ours.append((wall, cpu, nsteps * n, ej))
         print(f"impact {k}: saltation {wall:.2f} s wall, {cpu:.2f} s CPU, {nsteps * n / cpu:.3g} particle-steps/s (CPU), ejecta {ej}", flush=True)
+        scpu, ssteps, sn, sej, sdur = run_stop_rule(p, bed, args.speed, args.angle, k)
+        stop.append((scpu, ssteps * sn, sej, sdur))
+        print(f"impact {k}: saltation with its stop rule {scpu:.2f} s CPU, followed {1e3 * sdur:.2f} ms, ejecta {sej}", flush=True)
         if lmp is None:
             continue
         loop, lcpu, ejl = run_lammps(lmp, p, bed, start, v0)
@@ -219,6 +244,13 @@ def main() -> None:
           f"loop wall ({r_lcpu:.3g} per CPU s of the whole lmp process, start-up included)")
     print(f"ratio: {r_ours / r_lmp:.2f} by wall time, {r_cpu / r_lcpu:.2f} by CPU time (same machine, one after the other)")
     print(f"mean ejecta: saltation {e_ours:.2f}, LAMMPS {e_lmp:.2f} ({100 * (e_ours - e_lmp) / max(e_lmp, 1e-9):+.0f} %)")
+    c_stop = float(np.mean([t[0] for t in stop]))
+    c_lmp = float(np.mean([t[3] for t in theirs]))
+    e_stop = float(np.mean([t[2] for t in stop]))
+    print(f"per impact, with the stop rule (T/50, mean follow {1e3 * np.mean([t[3] for t in stop]):.2f} ms): "
+          f"saltation {c_stop:.2f} s CPU against LAMMPS {c_lmp:.2f} s CPU (20 ms): ratio {c_lmp / c_stop:.1f} by CPU time; "
+          f"mean ejecta {e_stop:.2f} (package criterion) against LAMMPS {e_lmp:.2f} ({100 * (e_stop - e_lmp) / max(e_lmp, 1e-9):+.0f} %)")
+    print(f"load average at the end: {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

@@ -225,10 +225,13 @@ def test_one_kernel_for_both_dimensions():
     assert np.all(s3.vel[:, 1] == 0.0) and np.all(s3.pos[:, 1] == 10 * D)
 
 
+SMALL3D = dict(dimensions=3, grains=120, box_width=5.0, box_breadth=5.0, settle_min_time=0.01, settle_energy=1e-5,
+               absorbing_floor=False)
+
+
 @pytest.fixture(scope="module")
 def small3d():
-    p = DemParameters(dimensions=3, grains=120, box_width=5.0, box_breadth=5.0, settle_min_time=0.01, settle_energy=1e-5,
-                      absorbing_floor=False)
+    p = DemParameters(**SMALL3D)
     return p, prepare_bed(p, seed=1, bed_index=0)
 
 
@@ -304,3 +307,79 @@ def test_too_fast_impact_and_unknown_key_are_refused():
     with pytest.raises(InputError) as ei:
         from_mapping({"dimensions": 3, "box_bredth": 8})
     assert ei.value.parameter == "dem.box_bredth"
+
+
+@pytest.mark.parametrize("model", ["hooke", "hertz-mindlin"])
+def test_vectorised_forces_equal_contact_by_contact_to_the_bit(small3d, model):
+    """The kernel screens the list, lays the contacts out side by side and vectorises the law; its forces and
+    torques (rolling friction on) must equal, bit for bit, a plain loop over the list that calls the contact law
+    pair by pair and sums in list order (the form the kernel replaced)."""
+    p0, bed = small3d
+    kw = dict(contact_model=model, rolling_friction=0.05)
+    if model == "hertz-mindlin":
+        kw.update(youngs_modulus=1.0e7, poisson_ratio=0.3)
+    p = DemParameters(**{**SMALL3D, **kw})
+    st = bed.state
+    rng = np.random.default_rng(3)
+    D = p.diameter
+    st = GrainState(st.positions + rng.normal(0.0, 0.02 * D, st.positions.shape) * (~st.fixed)[:, None],
+                    rng.normal(0.0, 0.1, st.positions.shape) * (~st.fixed)[:, None],
+                    rng.normal(0.0, 100.0, st.positions.shape) * (~st.fixed)[:, None],
+                    fixed=st.fixed, pair_history=st.pair_history)
+    s = System(p, st)
+    s.advance(3)  # histories of the contacts set by real steps
+    start, idx, hist = s._current()
+    h_ref, wh_ref = hist.copy(), s.whist.copy()
+    s.recompute_forces()
+    F, T, ncont = s.F.copy(), s.T.copy(), s.ncont.copy()
+    # reference: contact by contact, in list order
+    X, V, W, rad, mass, invI = s.X, s.V, s.W, s.rad, s.mass, s.invI
+    Lx, Ly = s.width, s.breadth
+    prm, model_id, dt = s.p, int(s.ip[K.I_MODEL]), p.time_step
+    Fr = np.where(s.gon[:, None] == 1, mass[:, None] * prm[[K.P_GX, K.P_GY, K.P_GZ]][None, :], 0.0)
+    Tr = np.zeros_like(T)
+    nr = np.zeros_like(ncont)
+    for i in range(s.n):
+        for k in range(start[i], start[i + 1]):
+            j = int(idx[k])
+            d = X[i] - X[j]
+            d[0] = K._wrap(d[0], Lx)
+            d[1] = K._wrap(d[1], Ly)
+            sr = rad[i] + rad[j]
+            r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+            if r2 >= sr * sr:
+                h_ref[k] = 0.0
+                continue
+            r = math.sqrt(r2)
+            nvec = (d[0] / r, d[1] / r, d[2] / r)
+            rstar = rad[i] * rad[j] / (rad[i] + rad[j])
+            mstar = mass[i] * mass[j] / (mass[i] + mass[j])
+            dv = V[i] - V[j]
+            w = rad[i] * W[i] + rad[j] * W[j]
+            fn, fx, fy, fz, cx, cy, cz = K.contact_force(*nvec, sr - r, *dv, *w, h_ref, k, rstar, mstar,
+                                                         K.hooke_damping(mstar, prm), prm, model_id, dt)
+            for a, (f, c) in enumerate(((fx, cx), (fy, cy), (fz, cz))):
+                Fr[i, a] += f
+                Fr[j, a] -= f
+                Tr[i, a] -= rad[i] * c
+                Tr[j, a] -= rad[j] * c
+            ii, ij = 1.0 / invI[i], 1.0 / invI[j]
+            m = K._rolling(*nvec, *(W[i] - W[j]), fn, rstar, ii * ij / (ii + ij), prm, dt)
+            Tr[i] += m
+            Tr[j] -= m
+            nr[i] += 1
+            nr[j] += 1
+    touching = np.sum(nr) // 2
+    assert touching > 50
+    floor = (X[:, 2] < rad) & (s.fixed == 0)
+    for i in np.nonzero(floor)[0]:
+        fn, fx, fy, fz, cx, cy, cz = K.contact_force(0.0, 0.0, 1.0, rad[i] - X[i, 2], *V[i], *(rad[i] * W[i]), wh_ref, i,
+                                                     rad[i], mass[i], K.hooke_damping(mass[i], prm), prm, model_id, dt)
+        Fr[i] += (fx, fy, fz)
+        Tr[i] -= rad[i] * np.array([cx, cy, cz])
+        Tr[i] += K._rolling(0.0, 0.0, 1.0, *W[i], fn, rad[i], 1.0 / invI[i], prm, dt)
+        nr[i] += 1
+    assert np.array_equal(ncont, nr)
+    assert np.array_equal(hist[: start[s.n]], h_ref[: start[s.n]])
+    assert np.array_equal(F, Fr)
+    assert np.array_equal(T, Tr)

@@ -420,6 +420,23 @@ def compute_forces(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, 
 
 
 @njit(cache=True, inline="always")
+def _add3(a, i, x, y, z):
+    """Add the vector (x, y, z) to row i of the (n, 3) array ``a``."""
+    a[i, 0] += x
+    a[i, 1] += y
+    a[i, 2] += z
+
+
+@njit(cache=True, inline="always")
+def _contact_ends(ck, idx, rad, c):
+    """Contact ``c`` of the gathered list: its list index k, grains i and j and their radii (m)."""
+    k = ck[0, c]
+    i = ck[1, c]
+    j = idx[k]
+    return k, i, j, rad[i], rad[j]
+
+
+@njit(cache=True, inline="always")
 def _law_columns(cw, m, law, model, dt):
     """:func:`contact_law` for the contacts in columns 0..m-1 of the work array ``cw`` (``W_*`` rows), in place."""
     for c in range(m):
@@ -504,11 +521,7 @@ def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, sta
             hist[k, 2] = hist[k, 2] if touch else 0.0
     # pass 2: the contacts' velocities, histories and constants side by side
     for c in range(m):
-        k = ck[0, c]
-        i = ck[1, c]
-        j = idx[k]
-        ri = rad[i]
-        rj = rad[j]
+        k, i, j, ri, rj = _contact_ends(ck, idx, rad, c)
         for a in range(3):
             cw[W_DV + a, c] = vel[i, a] - vel[j, a]
             cw[W_W + a, c] = ri * omg[i, a] + rj * omg[j, a]
@@ -524,11 +537,7 @@ def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, sta
         _law_columns(cw, m, law, HERTZ_MINDLIN, dt)
     # pass 4: forces and torques summed in list order
     for c in range(m):
-        k = ck[0, c]
-        i = ck[1, c]
-        j = idx[k]
-        ri = rad[i]
-        rj = rad[j]
+        k, i, j, ri, rj = _contact_ends(ck, idx, rad, c)
         nx = cw[W_N, c]
         ny = cw[W_N + 1, c]
         nz = cw[W_N + 2, c]
@@ -536,19 +545,12 @@ def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, sta
         for a in range(3):
             hist[k, a] = cw[W_H + a, c]
         fx, fy, fz, cx, cy, cz = _resolve(nx, ny, nz, fn, cw[W_FT, c], cw[W_FT + 1, c], cw[W_FT + 2, c])
-        frc[i, 0] += fx
-        frc[i, 1] += fy
-        frc[i, 2] += fz
-        frc[j, 0] -= fx
-        frc[j, 1] -= fy
-        frc[j, 2] -= fz
+        # (x - y is x + (-y) in IEEE arithmetic: these are the sums of the contact-by-contact form)
+        _add3(frc, i, fx, fy, fz)
+        _add3(frc, j, -fx, -fy, -fz)
         # torque (-R_i n) x F_t on i and (R_j n) x (-F_t) on j
-        trq[i, 0] -= ri * cx
-        trq[i, 1] -= ri * cy
-        trq[i, 2] -= ri * cz
-        trq[j, 0] -= rj * cx
-        trq[j, 1] -= rj * cy
-        trq[j, 2] -= rj * cz
+        _add3(trq, i, -(ri * cx), -(ri * cy), -(ri * cz))
+        _add3(trq, j, -(rj * cx), -(rj * cy), -(rj * cz))
         if p[P_MUR] > 0.0:
             ii = 1.0 / invI[i] if invI[i] > 0.0 else 1e300
             ij = 1.0 / invI[j] if invI[j] > 0.0 else 1e300
@@ -556,12 +558,8 @@ def forces_with(pos, vel, omg, frc, trq, ncont, gon, fixed, rad, mass, invI, sta
                 nx, ny, nz, omg[i, 0] - omg[j, 0], omg[i, 1] - omg[j, 1], omg[i, 2] - omg[j, 2],
                 fn, cw[W_RS, c], ii * ij / (ii + ij), p, dt,
             )
-            trq[i, 0] += mx
-            trq[i, 1] += my
-            trq[i, 2] += mz
-            trq[j, 0] -= mx
-            trq[j, 1] -= my
-            trq[j, 2] -= mz
+            _add3(trq, i, mx, my, mz)
+            _add3(trq, j, -mx, -my, -mz)
         ncont[i] += 1
         ncont[j] += 1
     # flat floor at z = 0 (an immovable grain of infinite radius): normal (0, 0, 1)
