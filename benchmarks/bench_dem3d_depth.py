@@ -22,7 +22,7 @@ the ejecta of 6 m s-1 with a smaller relative spread per impact, so fewer
 impacts resolve a 10 % change; faster impacts also reach deeper into the bed,
 the harder case for depth convergence.
 
-Run: ``python benchmarks/bench_dem3d_depth.py [--impacts 20] [--beds 4] [--workers 2] [--speed 9] [--only default,deep]``
+Run: ``python benchmarks/bench_dem3d_depth.py [--impacts 50] [--beds 4] [--workers 2] [--speed 9] [--only default,deep]``
 (``--only`` picks among ``default``, ``deep``, ``full`` (no early stop) and ``open`` (no absorbing floor)).
 Beds come from the bed cache when they were made before.
 """
@@ -85,7 +85,7 @@ def relative_change(a: np.ndarray, b: np.ndarray) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--impacts", type=int, default=20, help="impacts per bed")
+    ap.add_argument("--impacts", type=int, default=50, help="impacts per bed")
     ap.add_argument("--beds", type=int, default=4)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--speed", type=float, default=9.0)
