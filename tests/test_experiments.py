@@ -151,7 +151,7 @@ def test_hysteresis_loops_on_the_engine(tmp_path):
 def test_hysteresis_way_up_from_rest():
     """The way up started from rest is the way up after transport died out: the steady fluxes of a loop
     whose halves run on their own models agree with one model stepped through the whole loop (well
-    inside run.tolerance); a way down that leaves grains in the air is continued, as one task."""
+    inside run.tolerance); a way down that leaves grains in the air is continued by its own task."""
     from saltation.experiments.hysteresis import _loop_model, _run_stages, hysteresis, hysteresis_loops
 
     cfg = CFG.updated({"run.duration": 2.0, "trajectory.bins": 6, "wind.levels": 60, "grain.diameter": 400e-6})
@@ -166,8 +166,8 @@ def test_hysteresis_way_up_from_rest():
     assert on["stage_mass_flux"].min() > 0
     np.testing.assert_allclose(split["stage_mass_flux"].values[3:], on["stage_mass_flux"], rtol=1e-3)
     assert np.all(np.diff(split["time"].values) > 0)
-    # transport still alive at the end of the way down: one task, the way up continuing
+    # transport still alive at the end of the way down: its task goes on with the way up
     alive = dict(start=1.3, down=(0.95,), up=(1.1,), stage_duration=2.0)
-    loops = hysteresis_loops(cfg, [400e-6], workers=1, **alive)
-    assert loops.attrs["sweep_tasks_computed"] == 3
+    loops = hysteresis_loops(cfg, [400e-6], workers=2, **alive)
+    assert loops.attrs["sweep_tasks_computed"] == 2
     np.testing.assert_array_equal(loops["stage_mass_flux"].values, hysteresis(cfg, **alive)["stage_mass_flux"].values)

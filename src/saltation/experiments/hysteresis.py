@@ -130,6 +130,12 @@ def _after(first: dict[str, Any], then: dict[str, Any]) -> dict[str, Any]:
     return {**out, "at_rest": then["at_rest"], "dt": first["dt"]}
 
 
+def _continued(first: dict[str, Any], more: dict[str, Any]) -> dict[str, Any]:
+    """Two parts of a loop run one after the other on the same model, as one."""
+    out = {k: np.concatenate([first[k], more[k]]) for k in more if k not in ("at_rest", "dt")}
+    return {**out, "at_rest": more["at_rest"], "dt": first["dt"]}
+
+
 def _loop_dataset(config: Config, ustars: np.ndarray, direction: Sequence[int], uc: float, run: dict[str, Any],
                   stage_duration: float, extinction_density: float) -> xr.Dataset:
     """The Dataset of one loop (see :func:`hysteresis`) from the results of its stages."""
@@ -248,9 +254,8 @@ def hysteresis(
             run = _after(run, _run_stages(m, config, ustars[nd:], nd, stage_duration, extinction_density, progress,
                                           len(ustars)))
         else:
-            more = _run_stages(m, config, ustars[nd:], nd, stage_duration, extinction_density, progress, len(ustars))
-            run = {**{k: np.concatenate([run[k], more[k]]) for k in more if k not in ("at_rest", "dt")},
-                   "at_rest": more["at_rest"], "dt": run["dt"]}
+            run = _continued(run, _run_stages(m, config, ustars[nd:], nd, stage_duration, extinction_density, progress,
+                                              len(ustars)))
     return _loop_dataset(config, ustars, direction, uc, run, stage_duration, extinction_density)
 
 
@@ -271,7 +276,8 @@ def hysteresis_task(params: dict, seed: int) -> xr.Dataset:
     The loop is deterministic; the configuration's own seed is kept, so that
     the loop's file records the configuration the user gave. A half returns
     its stages' results and time series with the model's step numbers
-    (see :func:`_half_dataset`).
+    (see :func:`_half_dataset`); a way down that leaves grains in the air
+    goes on with the way up on its own model, and returns the whole loop.
     """
     from ..model import model_scales
 
@@ -286,6 +292,8 @@ def hysteresis_task(params: dict, seed: int) -> xr.Dataset:
     if half == "down":
         m = _loop_model(cfg, ustars, kw["extinction_density"])
         run = _run_stages(m, cfg, ustars[:nd], 0, kw["stage_duration"], kw["extinction_density"])
+        if len(ustars) > nd and not run["at_rest"]:  # grains still in the air: the way up continues from here
+            run = _continued(run, _run_stages(m, cfg, ustars[nd:], nd, kw["stage_duration"], kw["extinction_density"]))
     else:
         m = _loop_model(cfg, ustars, kw["extinction_density"], initial=float(ustars[nd - 1]))
         run = _run_stages(m, cfg, ustars[nd:], nd, kw["stage_duration"], kw["extinction_density"])
@@ -328,9 +336,9 @@ def hysteresis_loops(
     A loop is sequential (each stage starts from the state the previous one
     left), but its way up starts from rest when transport has died out on
     the way down (see :func:`hysteresis`): the way down (with the start) and
-    the way up are run as independent tasks, the longer first. A loop whose
-    way down leaves grains in the air is run again as one task, its way up
-    continuing from the way down, so the numbers are those of
+    the way up are run as independent tasks, the longer first. Where the
+    way down leaves grains in the air, its task goes on with the way up
+    (the other task's result is then not used), so the numbers are those of
     :func:`hysteresis` either way, for any number of workers.
 
     Parameters
@@ -384,22 +392,14 @@ def hysteresis_loops(
                          parts_dir=parts_dir)
     by_key = {t.key: r for t, r in zip(tasks, halves)}
     loops: dict[float, xr.Dataset] = {}
-    again = []
     for d, cfg in zip(dd, cfgs):
         run = _half_run(by_key[("down", float(d))])
-        if kw["up"] and not run["at_rest"]:  # the way up must continue from the way down: one task
-            again.append(Task(key=("loop", float(d)), params={"config": cfg.model_dump(mode="json"), **kw}))
-            continue
-        if kw["up"]:
+        if kw["up"] and run["end_step"].size == nd:  # the way down only: the way up from rest follows
             run = _after(run, _half_run(by_key[("up", float(d))]))
         uc = model_scales(cfg).fluid_threshold_shear_velocity
         loops[float(d)] = _loop_dataset(cfg, np.array(factors) * uc, direction, uc, run, stage_duration,
                                         extinction_density)
-    counts = {"sweep_tasks_reused": halves.reused, "sweep_tasks_computed": halves.computed}
-    if again:
-        whole = model_sweep(again, hysteresis_task, config, workers=workers, scheduler=scheduler, parts_dir=parts_dir)
-        loops.update({t.key[1]: r for t, r in zip(again, whole)})
-        counts = {k: v + whole.counts()[k] for k, v in counts.items()}
+    counts = halves.counts()
     res = SweepResults(loops[float(d)] for d in dd)
     if len(res) == 1:
         ds = res[0]
