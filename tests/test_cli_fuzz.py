@@ -282,11 +282,9 @@ def _named_inputs(argv: list[str], case: Path) -> list[Path]:
 #: open classes of the reliability work: (label, predicate on argv and answer). A case matching one is
 #: counted under that label instead of failing; remove the entry when the class is fixed.
 KNOWN_GAPS: list[tuple[str, object]] = [
-    # fast winds (refused above twice the grains' fall speed, stable below) and the figure of a run without
-    # transport are fixed and fail the harness if they return; still open (a 300 s survey, seed 14):
-    # (impact speeds below 0.1 sqrt(g D), which divided by zero or overflowed, are refused since):
-    ("splash beds that fail late (a 30-grain bed that does not settle; a very large bed that outlasts the budget)",
-     lambda argv, out: argv[0] == "splash" and any(k in out for k in ("did not settle", "hang:"))),
+    # none open: fast winds (refused above twice the grains' fall speed), the figure of a run without transport,
+    # impact speeds below 0.1 sqrt(g D) (refused) and small 2-D beds that rolled along the floor for ever
+    # (quenched when settling stalls) fail the harness if they return
 ]
 
 

@@ -59,3 +59,49 @@ def test_campaign_independent_of_workers(params):
     for name in one.data_vars:
         assert np.array_equal(one[name].values, two[name].values, equal_nan=True), name
     assert one.sizes["impact"] == 6
+
+
+def _gear_train(params, speed):
+    """Two rows of ten disks (no contact within a row in a box 10.25 D wide) settled at rest, then set
+    rolling along the floor as a gear train: every grain moves at ``speed`` (m s-1) and each row spins
+    against the next so that neither the floor contacts nor the grain contacts slip."""
+    from saltation.dem.bed import GrainState, _settle
+
+    D, W = params.diameter, params.box_width * params.diameter
+    s = W / 10
+    x = np.concatenate([(np.arange(10) + 0.5) * s, np.arange(10) * s + s])
+    z = np.concatenate([np.full(10, 0.5 * D), np.full(10, 0.5 * D + np.sqrt(D**2 - (s / 2) ** 2))])
+    rest = GrainState(np.column_stack([x % W, z]), np.zeros((20, 2)), np.zeros(20))
+    sysm, _ = _settle(params, params, rest, 0, 0.0)
+    assert sysm.quenches == 0
+    st = sysm.state()
+    st.velocities[:, 0] = speed
+    st.velocities[:, 1] = 0.0
+    # rolling without slip on the floor: omega = -v / R (counter-clockwise positive), the next row +v / R
+    st.spins = np.where(st.positions[:, 1] < D, -1.0, 1.0) * speed / (0.5 * D)
+    st.time = 0.0
+    return st
+
+
+def test_gear_train_keeps_its_energy_and_settles_by_quench(monkeypatch):
+    """A rolling gear train dissipates nothing (frictional disks without rolling resistance): without the
+    stall rule it never meets the criterion; with it the bed is quenched once, then settles and keeps still."""
+    import saltation.dem.bed as B
+
+    p = DemParameters(grains=20, settle_max_time=0.3)
+    st = _gear_train(p, 1.0e-3)
+    m, g, D = p.mass, p.gravity, p.diameter
+    sysm = System(p, st)
+    ke0 = sysm.kinetic_energy()
+    sysm.advance(int(0.1 / p.time_step))
+    assert ke0 / 20 > 10 * p.settle_energy * m * g * D
+    assert sysm.kinetic_energy() == pytest.approx(ke0, rel=1e-6)  # no dissipation in 0.1 s
+    monkeypatch.setattr(B, "MAX_QUENCHES", 0)
+    with pytest.raises(B.InvariantError, match="did not settle"):
+        B._settle(p, p, st, 0, 0.0)
+    monkeypatch.undo()
+    sysm, ke = B._settle(p, p, st, 0, 0.0)
+    assert sysm.quenches == 1 and ke < p.settle_energy * m * g * D
+    x = sysm.pos.copy()
+    sysm.advance(2000)
+    assert np.max(np.abs(sysm.pos - x)) < 1e-6 * D

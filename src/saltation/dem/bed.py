@@ -692,27 +692,66 @@ def softened(params: DemParameters, ratio: float) -> DemParameters:
     return replace(params, normal_stiffness=params.kn * ratio, contact_time=None, settle_stiffness_ratio=1.0)
 
 
+#: settling has stalled when, over one window of ``STALL_WINDOW`` free-fall times sqrt(D/g), every free
+#: grain stayed in contact and the kinetic energy fell by less than this fraction (see :func:`_settle`)
+STALL_DECAY = 1.0e-3
+STALL_WINDOW = 5.0
+#: at most this many quenches of a stalled bed before settling gives up at ``settle_max_time``
+MAX_QUENCHES = 3
+
+
 def _settle(run: DemParameters, params: DemParameters, state: GrainState, bed_index: int, min_time: float):
     """Advance ``state`` with the contacts of ``run`` (drag ``params.settle_damping``) until the
-    settling criteria of ``params`` hold; returns the system and the kinetic energy per grain (J)."""
+    settling criteria of ``params`` hold; returns the system and the kinetic energy per grain (J).
+
+    A stalled bed is quenched. Frictional grains without rolling resistance have motions that dissipate
+    nothing: a packing that rolls along the flat floor as a rigid gear train (each layer spinning
+    against the next, so that no contact slips and no normal overlap changes) keeps its kinetic energy
+    for ever in the periodic box. Such a mode is found as a window of ``STALL_WINDOW`` sqrt(D/g) after
+    ``min_time`` over which every free grain touched a grain or the floor and the kinetic energy fell
+    by less than ``STALL_DECAY`` of itself (a bed still bouncing or sliding loses most of it within a
+    few contact times). Its velocities and spins are then set to zero: the contact forces are those of
+    a rigid motion, so the packing is in equilibrium at rest, and it counts as settled only once it meets
+    the energy criterion at least one window after the quench (a packing that was not stable starts to
+    move again and settles on). A bed that settled without a quench is not changed by this rule.
+    """
     sysm = System(run, state, height=float(state.positions[:, -1].max()) + 2 * params.diameter,
                   drag=params.settle_damping)
     m = params.mass
     limit = params.settle_energy * m * params.gravity * params.diameter
     chunk = max(1, int(round(5.0e-4 / run.time_step)))
     above = None if params.dimensions == 2 else max(params.frozen_height, 1.0) * params.diameter
+    window = STALL_WINDOW * math.sqrt(params.diameter / params.gravity)
+    free = sysm.fixed == 0
+    t_ref = ke_ref = None
+    quenches = 0
+    accept_after = min_time
     while True:
         sysm.advance(chunk)
         t = sysm.time
         nabove = sysm.n if above is None else max(1, int(np.sum(sysm.X[:, 2] >= above)))
         ke = sysm.kinetic_energy(above) / nabove
-        if t >= min_time and ke < limit:
+        if t >= accept_after and ke < limit:
+            sysm.quenches = quenches
             return sysm, ke
         if t > params.settle_max_time:
             raise InvariantError(
                 f"bed {bed_index} did not settle in {params.settle_max_time:g} s "
-                f"(kinetic energy per grain {ke / (m * params.gravity * params.diameter):.3g} m g D)"
+                f"(kinetic energy per grain {ke / (m * params.gravity * params.diameter):.3g} m g D"
+                + (f" after {quenches} quenches of a stalled bed" if quenches else "") + ")"
             )
+        if t < min_time or not np.all(sysm.ncont[free] > 0):
+            t_ref = None  # a grain in free flight: not a stalled packing
+            continue
+        if t_ref is None:
+            t_ref, ke_ref = t, ke
+        elif t - t_ref >= window:
+            if ke >= (1.0 - STALL_DECAY) * ke_ref and ke >= limit and quenches < MAX_QUENCHES:
+                sysm.V[:] = 0.0
+                sysm.W[:] = 0.0
+                quenches += 1
+                accept_after = t + window
+            t_ref, ke_ref = None, None
 
 
 def _grid_points(params: DemParameters, n_points: int) -> tuple[np.ndarray, np.ndarray | None]:
