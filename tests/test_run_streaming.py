@@ -187,3 +187,77 @@ def test_a_bad_checkpoint_interval_is_refused_before_work(tmp_path, monkeypatch)
     r = CliRunner().invoke(app, ["run", "--duration", "0.1", "-o", str(tmp_path / "b.nc"), "--quiet", "--no-figures"])
     assert r.exit_code == 2 and "SALTATION_CHECKPOINT_SECONDS" in r.output
     assert not (tmp_path / "b.nc").exists()
+
+
+# -- a checkpoint or part tampered with but keeping its key ------------------------
+@pytest.fixture(scope="module")
+def killed_run(cfg_file, tmp_path_factory):
+    """The parts folder of a netCDF run killed after its fourth part (three checkpoints written)."""
+    out = tmp_path_factory.mktemp("killed") / "t.nc"
+    env = {**os.environ, "SALTATION_CHECKPOINT_SECONDS": "0", "PYTHONPATH": os.pathsep.join(sys.path)}
+    res = subprocess.run([sys.executable, "-c", KILLER, "4", "series-", *_run_args(cfg_file, out)], env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == -signal.SIGKILL, res.stderr
+    assert checkpoint_file(out).is_file() and (parts_folder(out) / "series-000000.npz").is_file()
+    return out
+
+
+def _rewrite_checkpoint(path: Path, edit, fix_checksum: bool) -> None:
+    from saltation.runio import _arrays_checksum
+
+    with np.load(path) as z:
+        data = {k: z[k] for k in z.files}
+    edit(data)
+    if fix_checksum:
+        data["checksum"] = np.array(_arrays_checksum({k: v for k, v in data.items() if k != "checksum"}))
+    np.savez(path, **data)
+
+
+def _flip(data, name):
+    a = data[name].copy()
+    a.flat[0] = a.flat[0] + 1.0
+    data[name] = a
+
+
+TAMPER = {
+    "an edited state value": (lambda d: _flip(d, "state.u"), False, "checkpoint.npz does not match its checksum"),
+    "an entry removed": (lambda d: d.pop("noise"), False, "checkpoint.npz does not match its checksum"),
+    "no checksum": (lambda d: d.pop("checksum"), False, "checkpoint.npz does not match its checksum"),
+    "a forged checksum, wrong shape": (lambda d: d.update({"state.u": d["state.u"][:-1]}), True,
+                                       "checkpoint.npz does not fit this run"),
+    "a forged checksum, position beyond the run": (lambda d: d.update({"loop": d["loop"] + np.array([10**6, 0, 0, 0])}),
+                                                   True, "checkpoint.npz does not fit this run"),
+    "a forged checksum, a part uncounted": (lambda d: d.update({"netcdf.sha256": d["netcdf.sha256"][:-1]}), True,
+                                            "checkpoint.npz counts"),
+}
+
+
+@pytest.mark.parametrize("case", [*TAMPER, "an edited part", "a part removed", "a part copied over another"])
+def test_a_tampered_checkpoint_or_part_is_refused_naming_it(case, killed_run, cfg_file, tmp_path):
+    """A checkpoint (or a part it counts) changed but keeping its key: exit 2 before any work, naming the file."""
+    import shutil
+
+    out = tmp_path / "t.nc"
+    shutil.copytree(parts_folder(killed_run), parts_folder(out))
+    parts = parts_folder(out)
+    if case in TAMPER:
+        edit, fix, message = TAMPER[case]
+        _rewrite_checkpoint(checkpoint_file(out), edit, fix)
+    elif case == "an edited part":
+        with np.load(parts / "series-000000.npz") as z:
+            data = {k: z[k] for k in z.files}
+        data["diag"] = data["diag"] * 1.0001
+        np.savez(parts / "series-000000.npz", **data)
+        message = "series-000000.npz does not match the checksum"
+    elif case == "a part removed":
+        (parts / "series-000001.npz").unlink()
+        message = "series-000001.npz is missing"
+    else:
+        shutil.copyfile(parts / "series-000000.npz", parts / "series-000001.npz")
+        message = "series-000001.npz does not match the checksum"
+    before = {p.name: p.read_bytes() for p in parts.iterdir()}
+    r = CliRunner().invoke(app, _run_args(cfg_file, out))
+    assert r.exit_code == 2, r.output
+    text = " ".join(r.output.split())
+    assert message in text and "internal error" not in text and "Traceback" not in text, text
+    assert not out.exists() and {p.name: p.read_bytes() for p in parts.iterdir()} == before

@@ -29,6 +29,15 @@ Checkpoints
     counts. A rerun with the same configuration and output continues from it
     and gives the numbers of an uninterrupted run, bit for bit; a checkpoint
     of another configuration is refused (:func:`check_resume`).
+
+    A checkpoint stores the SHA-256 checksum of its arrays and of each netCDF
+    part it counts. Before any work a rerun verifies them, and then that the
+    arrays fit the run (names, shapes, position): a checkpoint or part that
+    was edited, damaged, copied from another run with the same key, removed
+    or truncated is refused with exit code 2, naming the file, never resumed
+    and never an internal error. It is not recomputed silently: the parts it
+    counts would be lost, so the user decides (remove ``OUT.parts/`` to
+    start over).
 """
 
 from __future__ import annotations
@@ -59,7 +68,7 @@ PART_STEPS = 65536
 CHECKPOINT_SECONDS = 120.0
 
 #: value of the checkpoint's ``format`` entry
-CHECKPOINT_FORMAT = "saltation-run-checkpoint-1"
+CHECKPOINT_FORMAT = "saltation-run-checkpoint-2"
 
 #: most time values a figure of a long run draws (every k-th step)
 FIGURE_POINTS = 100_000
@@ -115,15 +124,42 @@ def checkpoint_seconds() -> float:
     return value
 
 
+def _arrays_checksum(arrays: dict[str, np.ndarray]) -> str:
+    """SHA-256 of named arrays: every name, dtype, shape and the bytes, in name order."""
+    h = hashlib.sha256()
+    for k in sorted(arrays):
+        a = np.ascontiguousarray(arrays[k])
+        h.update(f"{k}\0{a.dtype.str}\0{a.shape}\0".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _file_sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _refuse_damaged(output: str | os.PathLike, path: Path, why: str) -> InputError:
+    return InputError("--output", str(output), f"an output whose checkpoint can be resumed: {path} {why}; remove "
+                      f"{parts_folder(output)} to start the run over, or choose another --output")
+
+
 def read_checkpoint(config: Any, output: str | os.PathLike) -> dict[str, np.ndarray] | None:
     """The checkpoint of an unfinished run of ``config`` writing ``output``, or ``None`` if there is none.
+
+    The checkpoint's checksum is verified, and that of every netCDF part it
+    counts.
 
     Raises
     ------
     InputError
         If there is a checkpoint of another configuration (or version, or
-        format), or one that cannot be read: naming ``--output``, the
-        checkpoint and what to do.
+        format), one that cannot be read, one that does not match its
+        checksum, or a part it counts that is missing or does not match its
+        checksum: naming ``--output``, the file and what to do.
     """
     path = checkpoint_file(output)
     if not path.is_file():
@@ -141,6 +177,23 @@ def read_checkpoint(config: Any, output: str | os.PathLike) -> dict[str, np.ndar
                          f"an output without a checkpoint of another run: {path} holds an unfinished run of another "
                          f"configuration (or saltation version). Rerun that configuration to resume it, remove {parts} "
                          "to start this one over, or choose another --output")
+    stored = str(data.pop("checksum", ""))
+    if not stored or stored != _arrays_checksum(data):
+        raise _refuse_damaged(output, path, "does not match its checksum (edited or damaged)")
+    if "netcdf.parts" in data:
+        digests = np.asarray(data.get("netcdf.sha256", np.zeros(0, dtype="<U64")))
+        try:
+            count = int(data["netcdf.parts"])
+        except (TypeError, ValueError):
+            count = -1
+        if count != digests.size:
+            raise _refuse_damaged(output, path, f"counts {data['netcdf.parts']} parts but holds {digests.size} checksums")
+        for k, digest in enumerate(digests):
+            part = parts / f"series-{k:06d}.npz"
+            if not part.is_file():
+                raise _refuse_damaged(output, part, "is missing (the checkpoint counts it)")
+            if _file_sha256(part) != str(digest):
+                raise _refuse_damaged(output, part, "does not match the checksum its checkpoint stores (edited or damaged)")
     return data
 
 
@@ -156,7 +209,13 @@ def check_resume(config: Any, output: str | os.PathLike) -> float | None:
     data = read_checkpoint(config, output)
     if data is None:
         return None
-    return float(data["time"])
+    try:
+        t = float(data["time"])
+    except (KeyError, TypeError, ValueError):
+        t = float("nan")
+    if not (math.isfinite(t) and t >= 0.0):
+        raise _refuse_damaged(output, checkpoint_file(output), "holds no valid time")
+    return t
 
 
 def _remove_run_files(output: str | os.PathLike) -> None:
@@ -187,6 +246,7 @@ class _NetcdfSeries:
         self.parts = parts_folder(output)
         self.part_steps = max(1, int(part_steps))
         self.count = int(state["netcdf.parts"]) if state is not None else 0
+        self.digests = [str(d) for d in state["netcdf.sha256"]] if state is not None else []
         self._buf: list[StepRecord] = []
         self._n = 0
 
@@ -205,13 +265,14 @@ class _NetcdfSeries:
             return
         rec = StepRecord.concatenate(self._buf, self._buf[0].launch_by_bin.shape[1])
         self.parts.mkdir(parents=True, exist_ok=True)
-        write_atomic(self._part(self.count), _npz_bytes({"time": rec.time, "us": rec.shear_velocity, "diag": rec.diag,
-                                                         "lbb": rec.launch_by_bin}))
+        data = _npz_bytes({"time": rec.time, "us": rec.shear_velocity, "diag": rec.diag, "lbb": rec.launch_by_bin})
+        write_atomic(self._part(self.count), data)
+        self.digests.append(hashlib.sha256(data).hexdigest())
         self.count += 1
         self._buf, self._n = [], 0
 
     def state(self) -> dict[str, np.ndarray]:
-        return {"netcdf.parts": np.array(self.count)}
+        return {"netcdf.parts": np.array(self.count), "netcdf.sha256": np.array(self.digests, dtype="<U64")}
 
     def pieces(self) -> Iterator[StepRecord]:
         for k in range(self.count):
@@ -370,8 +431,13 @@ def write_run(config: Any, model: Any, output: str | os.PathLike, *, progress=No
         if info.get("saltation_complete") or info.get("saltation_store_key") != _zarr_key(key, chunk, loop):
             state = None  # the store the checkpoint counted on is gone or another: start over
     if state is not None:
-        loop.restore(state)
-    sink = _ZarrSeries(output, loop, state, chunk, key) if zarr else _NetcdfSeries(output, state, part_steps)
+        try:
+            loop.restore(state)
+            sink = _ZarrSeries(output, loop, state, chunk, key) if zarr else _NetcdfSeries(output, state, part_steps)
+        except (KeyError, ValueError, TypeError, IndexError) as exc:  # a checkpoint that does not fit this run
+            raise _refuse_damaged(output, checkpoint_file(output), f"does not fit this run ({type(exc).__name__}: {exc})") from None
+    else:
+        sink = _ZarrSeries(output, loop, state, chunk, key) if zarr else _NetcdfSeries(output, state, part_steps)
     last = _time.monotonic()
     resumable = state is not None
     try:
@@ -380,10 +446,9 @@ def write_run(config: Any, model: Any, output: str | os.PathLike, *, progress=No
             if not loop.finished and _time.monotonic() - last >= interval:
                 sink.flush()
                 parts_folder(output).mkdir(parents=True, exist_ok=True)
-                write_atomic(checkpoint_file(output), _npz_bytes({
-                    "format": np.array(CHECKPOINT_FORMAT), "key": np.array(key), "time": np.array(loop.model.time),
-                    **loop.checkpoint(), **sink.state(),
-                }))
+                arrays = {"format": np.array(CHECKPOINT_FORMAT), "key": np.array(key), "time": np.array(loop.model.time),
+                          **loop.checkpoint(), **sink.state()}
+                write_atomic(checkpoint_file(output), _npz_bytes({**arrays, "checksum": np.array(_arrays_checksum(arrays))}))
                 resumable = True
                 last = _time.monotonic()
         ds = sink.finish(loop)

@@ -180,8 +180,10 @@ class RunLoop:
                 raise ValueError(f"the checkpoint's {f} has shape {a.shape}, this run's {getattr(s, f).shape}")
             new[f] = np.ascontiguousarray(a, dtype=getattr(s, f).dtype)
         loop = [int(x) for x in np.asarray(arrays["loop"])]
-        if loop[3] != self.nsteps or np.asarray(arrays["noise"]).shape != m.noise.shape:
+        if len(loop) != 4 or loop[3] != self.nsteps or np.asarray(arrays["noise"]).shape != m.noise.shape:
             raise ValueError("the checkpoint is of a run of another length or turbulence ensemble")
+        if not 0 <= loop[0] <= self.nsteps:
+            raise ValueError(f"the checkpoint's position {loop[0]} is outside the run's {self.nsteps} steps")
         m.state = State(**new)
         m.noise = np.ascontiguousarray(arrays["noise"])
         m._steady_origin = loop[2]
