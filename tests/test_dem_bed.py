@@ -105,3 +105,44 @@ def test_gear_train_keeps_its_energy_and_settles_by_quench(monkeypatch):
     x = sysm.pos.copy()
     sysm.advance(2000)
     assert np.max(np.abs(sysm.pos - x)) < 1e-6 * D
+
+
+def test_advance_in_slices_is_bit_identical(params, bed, monkeypatch):
+    """The compiled loop runs in slices (so that signals are handled); the slices give one call's numbers."""
+    import saltation.dem.bed as B
+
+    monkeypatch.setattr(B, "SLICE_GRAIN_STEPS", 10**15)
+    one = simulate_impact(bed, 4.0, 11.0, 3.3e-3)
+    monkeypatch.setattr(B, "SLICE_GRAIN_STEPS", 5000)  # 57 steps per call for 88 grains
+    many = simulate_impact(bed, 4.0, 11.0, 3.3e-3)
+    assert one.steps == many.steps
+    assert np.array_equal(one.ejecta_velocities, many.ejecta_velocities)
+    assert np.array_equal(one.rebound_velocity, many.rebound_velocity, equal_nan=True)
+
+
+def test_a_signal_stops_a_long_advance_promptly(params, bed):
+    """A signal handler runs between two slices of the compiled loop: a 2 s advance (~10 s of CPU in one
+    call) stops within about one slice of the signal."""
+    import signal
+    import time
+
+    class Stop(Exception):
+        pass
+
+    def handler(signum, frame):  # noqa: ANN001
+        raise Stop
+
+    s = System(params, bed.state)
+    s.advance(10)  # compiled
+    old = signal.signal(signal.SIGALRM, handler)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.3)
+        t0 = time.perf_counter()
+        with pytest.raises(Stop):
+            s.advance(int(2.0 / params.time_step))
+        late = time.perf_counter() - t0 - 0.3
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, old)
+    assert late < 1.5, late
+    assert 0 < s.steps < int(2.0 / params.time_step) // 2

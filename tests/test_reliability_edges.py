@@ -292,6 +292,53 @@ def test_signal_while_writing_leaves_no_temporary_file(tmp_path, sig, code):
     assert out.read_bytes() == b"old contents"
 
 
+_LONG_KERNEL = r"""
+import sys
+import numpy as np
+import saltation as st
+out, flag = sys.argv[1], sys.argv[2]
+st.SaltationModel(st.Config()).advance(np.full(1, 0.4))  # the kernel loaded: the flag is set just before it runs
+orig = st.SaltationModel.advance
+def flagged(self, *a, **k):
+    open(flag, "w").close()
+    return orig(self, *a, **k)
+st.SaltationModel.advance = flagged
+from saltation.cli import app
+sys.argv = ["saltation", "run", "--config", sys.argv[3], "-o", out, "--quiet", "--no-figures"]
+app()
+"""
+
+
+def test_sigterm_during_a_long_kernel_stops_promptly(tmp_path):
+    """5000 levels x 100 bins: a step takes about 5 ms, so one kernel call of the old 8192-step blocks ran
+    for a minute before the signal was seen; the blocks are now bounded by levels x bins x steps."""
+    cfg = tmp_path / "big.toml"
+    cfg.write_text("[wind]\nlevels = 5000\n[trajectory]\nbins = 100\n[run]\nduration = 300.0\n"
+                   "stop_at_steady = false\nprofile_samples = 2\n")
+    out, flag = tmp_path / "big.nc", tmp_path / "stepping"
+    proc = subprocess.Popen([sys.executable, "-c", _LONG_KERNEL, str(out), str(flag), str(cfg)], env=_env(),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        t0 = time.monotonic()
+        while not flag.exists():
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() - t0 < 120, "the run never started stepping"
+            time.sleep(0.05)
+        time.sleep(1.0)  # inside a kernel call
+        t_term = time.monotonic()
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+        waited = time.monotonic() - t_term
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 143, err
+    assert "terminated" in err and "Traceback" not in err, err
+    assert waited < 10.0, waited
+    assert not list(tmp_path.rglob("*.tmp")) and not out.exists()
+
+
 # -- class 8: profile-fit garbage ----------------------------------------------------------------
 PROFILE_GARBAGE = [
     ("binary file", b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR" * 20, ["profile.csv", "binary"]),

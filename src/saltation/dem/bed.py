@@ -27,6 +27,9 @@ from . import _kernels as K
 from .neighbours import list_capacity
 from .params import SIZE_TRUNCATION, DemParameters
 
+#: grain-steps of one call of the compiled loop at most (:meth:`System.advance`)
+SLICE_GRAIN_STEPS = 1_000_000
+
 
 @dataclass
 class GrainState:
@@ -394,8 +397,26 @@ class System:
                 hist[start[a] + ks[0]] = v
 
     def advance(self, nsteps: int) -> int:
-        """Advance by ``nsteps`` steps (fewer if a tracked impact finishes); returns steps taken."""
-        return self._call(nsteps)
+        """Advance by ``nsteps`` steps (fewer if a tracked impact finishes); returns steps taken.
+
+        The compiled loop runs in slices of at most :data:`SLICE_GRAIN_STEPS` grain-steps (about
+        0.1-0.3 s), so that a signal (SIGTERM, Ctrl-C) is handled between two slices instead of after
+        the whole advance; the kernel keeps all its state in the system's arrays, so the slices give
+        the numbers of one call bit for bit.
+        """
+        nsteps = int(nsteps)
+        if nsteps <= 0:
+            return self._call(0)
+        per = max(1, SLICE_GRAIN_STEPS // max(1, self.n))
+        was_done = self.done
+        taken = 0
+        while taken < nsteps:
+            k = min(per, nsteps - taken)
+            got = self._call(k)
+            taken += got
+            if got < k or (self.done and not was_done):
+                break
+        return taken
 
     # --------------------------------------------------------------- queries
     @property

@@ -28,6 +28,12 @@ from .stepper import SaltationModel, State, StepRecord
 #: series (about 0.27 kB a step with the default 24 bins, so 2.2 MB a block)
 BLOCK_STEPS = 8192
 
+#: (height levels x lift-off bins) x steps per kernel call at most: a step costs about in proportion
+#: to levels x bins, and a signal (SIGTERM, Ctrl-C) is handled only between two calls, so this bounds
+#: the wait to about 0.5 s (1736 steps with the default 240 levels and 24 bins; 20 steps with 5000
+#: levels and 100 bins, where a step takes about 5 ms)
+BLOCK_CELL_STEPS = 10_000_000
+
 
 class SeriesSummary:
     """What the summary attributes need of a run's time series, gathered as it goes.
@@ -110,7 +116,8 @@ class RunLoop:
     model : SaltationModel, optional
         A prepared model (its configuration is used).
     block_steps : int
-        Steps per kernel call at most (a block never spans two profile samples).
+        Steps per kernel call at most (a block never spans two profile samples,
+        nor more than :data:`BLOCK_CELL_STEPS` / (levels x bins) steps).
     """
 
     def __init__(self, config: Config | None = None, model: SaltationModel | None = None,
@@ -118,7 +125,8 @@ class RunLoop:
         m = model or SaltationModel(config or Config())
         self.model = m
         c = self.config = m.config
-        self.block_steps = max(1, int(block_steps))
+        cells = max(1, int(c.wind.levels) * int(m.nb))
+        self.block_steps = max(1, min(int(block_steps), BLOCK_CELL_STEPS // cells))
         self.nsteps = max(1, int(math.ceil(c.run.duration / m.dt - 1e-9)))
         self.stop = c.run.stop_at_steady and is_constant(c)
         nchunks = min(c.run.profile_samples, self.nsteps)
