@@ -264,6 +264,15 @@ app()
 """
 
 
+def _wait_for(flag: Path, proc: subprocess.Popen, what: str) -> None:
+    """Wait (at most 120 s) until the child ``proc`` creates ``flag``; fail with ``what`` otherwise."""
+    t0 = time.monotonic()
+    while not flag.exists():
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() - t0 < 120, what
+        time.sleep(0.05)
+
+
 @pytest.mark.parametrize("sig,code", [(signal.SIGTERM, 143), (signal.SIGINT, None)], ids=["TERM", "INT"])
 def test_signal_while_writing_leaves_no_temporary_file(tmp_path, sig, code):
     out = tmp_path / "run.nc"
@@ -272,11 +281,7 @@ def test_signal_while_writing_leaves_no_temporary_file(tmp_path, sig, code):
     proc = subprocess.Popen([sys.executable, "-c", _SLOW_WRITER, str(out), str(flag)], env=_env(),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        t0 = time.monotonic()
-        while not flag.exists():
-            assert proc.poll() is None, proc.communicate()
-            assert time.monotonic() - t0 < 120, "the run never reached the write"
-            time.sleep(0.05)
+        _wait_for(flag, proc, "the run never reached the write")
         assert list(tmp_path.glob(".run.nc.*.tmp")), "no temporary file while writing"
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=30)
@@ -319,11 +324,7 @@ def test_sigterm_during_a_long_kernel_stops_promptly(tmp_path):
     proc = subprocess.Popen([sys.executable, "-c", _LONG_KERNEL, str(out), str(flag), str(cfg)], env=_env(),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        t0 = time.monotonic()
-        while not flag.exists():
-            assert proc.poll() is None, proc.communicate()
-            assert time.monotonic() - t0 < 120, "the run never started stepping"
-            time.sleep(0.05)
+        _wait_for(flag, proc, "the run never started stepping")
         time.sleep(1.0)  # inside a kernel call
         t_term = time.monotonic()
         proc.send_signal(signal.SIGTERM)
