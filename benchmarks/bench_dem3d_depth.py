@@ -23,7 +23,8 @@ impacts resolve a 10 % change; faster impacts also reach deeper into the bed,
 the harder case for depth convergence.
 
 Run: ``python benchmarks/bench_dem3d_depth.py [--impacts 50] [--beds 4] [--workers 2] [--speed 9] [--only default,deep]``
-(``--only`` picks among ``default``, ``deep``, ``full`` (no early stop) and ``open`` (no absorbing floor)).
+(``--only`` picks among ``default``, ``deep``, ``deeper`` (3400 spheres, about 28 D), ``full`` (no early stop)
+and ``open`` (no absorbing floor)).
 Beds come from the bed cache when they were made before.
 """
 
@@ -90,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--speed", type=float, default=9.0)
     ap.add_argument("--angle", type=float, default=11.0)
-    ap.add_argument("--only", default="default,deep", help="comma-separated subset of default, deep, full, open")
+    ap.add_argument("--only", default="default,deep", help="comma-separated subset of default, deep, deeper, full, open")
     args = ap.parse_args(argv)
     from saltation.dem import DemParameters, run_campaign
 
@@ -98,6 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     every = {
         "default": ("default (850)", base),
         "deep": ("deep (1700)", replace(base, grains=2 * base.grains)),
+        "deeper": ("deeper (3400)", replace(base, grains=4 * base.grains)),
         "full": ("no early stop (850)", replace(base, quiet_after=base.impact_duration)),
         "open": ("no absorbing floor (850)", replace(base, absorbing_floor=False)),
     }
@@ -116,10 +118,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name:26s} " + " ".join(f"{k} {v:.3g}" for k, v in out[name].items())
               + f"  bed means {np.round(counts[name].mean(axis=1), 2).tolist()}"
               + f"  ({time.perf_counter() - t0:.0f} s wall, {time.process_time() - c0:.0f} s CPU in this process)", flush=True)
-    if "default (850)" in counts and "deep (1700)" in counts:
-        r = relative_change(counts["default (850)"], counts["deep (1700)"])
-        a, b = counts["default (850)"].mean(), counts["deep (1700)"].mean()
-        print(f"depth doubled: ejecta {a:.2f} -> {b:.2f}: change {100 * r['change']:+.1f} %, "
+    for lo, hi in (("default (850)", "deep (1700)"), ("deep (1700)", "deeper (3400)")):
+        if lo not in counts or hi not in counts:
+            continue
+        r = relative_change(counts[lo], counts[hi])
+        a, b = counts[lo].mean(), counts[hi].mean()
+        print(f"depth doubled, {lo} -> {hi}: ejecta {a:.2f} -> {b:.2f}: change {100 * r['change']:+.1f} %, "
               f"90 % CI [{100 * r['ci90'][0]:+.1f}, {100 * r['ci90'][1]:+.1f}] %, "
               f"95 % CI [{100 * r['ci95'][0]:+.1f}, {100 * r['ci95'][1]:+.1f}] % "
               f"(s.e. of the means from impacts {r['se_impacts'][0]:.2f} / {r['se_impacts'][1]:.2f}, "

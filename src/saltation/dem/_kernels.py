@@ -11,7 +11,7 @@ integrates both (the dimension is the data, not a second copy of the code).
 One compiled loop advances the whole system for many steps:
 velocity-Verlet (kick-drift-kick) for translation and rotation, a half
 Verlet neighbour list rebuilt from a cell list when some grain has moved
-more than half the skin, the contact law (:func:`pair_force`), a flat floor
+more than half the skin, the contact law (:func:`contact_law`), a flat floor
 at z = 0, frozen grains (the bottom layer of a 3-D bed), an optional
 absorbing layer above the floor, periodic boundaries and, for impacts, the
 bookkeeping of free flights that decides rebounds and ejections. Nothing is

@@ -27,7 +27,7 @@ In three dimensions (and, identically, in two) the elastic tangential
 displacement is a vector: every step it is first rotated onto the current
 tangent plane (projected, then rescaled to its former length), then
 incremented by the slip times dt, and reset to the Coulomb cap on slip
-(:func:`saltation.dem._kernels.pair_force`, the one implementation).
+(:func:`saltation.dem._kernels.contact_law`, the one implementation).
 
 ``contact_model = "hertz-mindlin"`` replaces the springs by Hertz's normal
 force ``F_n = 4/3 E* sqrt(R*) delta^(3/2)`` and Mindlin's tangential
