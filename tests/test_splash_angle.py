@@ -107,19 +107,23 @@ def test_dem3d_preset_is_the_fit_of_the_shipped_campaign():
     from saltation.splash.fitting import ATTRIBUTES
 
     ds = xr.load_dataset(data_path("splash_dem3d_250um.nc"))
-    assert ds.sizes["impact"] == 192 and ds.attrs["dem_dimensions"] == 3 and ds.attrs["dem_diameter"] == 250e-6
-    fit = fit_splash(ds, 9.81, n_bootstrap=0, thresholds=False)  # fitted before the thresholds existed
+    assert ds.sizes["impact"] == 720 and ds.attrs["dem_dimensions"] == 3 and ds.attrs["dem_diameter"] == 250e-6
+    assert ds.attrs["dem_size_spread"] == 1.18 and ds["impact_speed"].min() == 0.25
+    fit = fit_splash(ds, 9.81, n_bootstrap=0)
     sp = dem3d_250um()
     for k in ATTRIBUTES:
-        if f"{ATTRIBUTES[k]}_ci_low" not in ds.attrs:
-            assert getattr(sp, k) == fit.values[k] == 0.0, k
-            continue
         assert getattr(sp, k) == pytest.approx(fit.values[k], rel=1e-3, abs=1e-9), k
         a = ATTRIBUTES[k]
         assert ds.attrs[f"{a}_ci_low"] <= getattr(sp, k) * (1 + 1e-3) and getattr(sp, k) <= ds.attrs[f"{a}_ci_high"] * (1 + 1e-3)
     assert resolve("dem3d-250um", 9.81, 2.5e-4) == sp
     # 3-D impacts at steeper angles eject more and rebound slower
     assert sp.ejecta_number_angle_exponent > 0 and sp.rebound_speed_ratio_angle_slope > 0
+    # the slowest impacts eject nothing, which the threshold carries and the form without it misses
+    assert int(ds["ejecta_count"].values[ds["impact_speed"].values == 0.25].sum()) == 0
+    free = fit_splash(ds, 9.81, n_bootstrap=0, thresholds=False)
+    assert sp.ejecta_number_threshold > 0 and fit.ejecta_number(0.25, 15.0) < 0.01 < 0.03 < free.ejecta_number(0.25, 15.0)
+    # and they rebound less often than fast ones
+    assert fit.rebound_probability(0.25) < 0.7 * fit.rebound_probability(8.0)
 
 
 def test_dem3d_command_reproduces_the_campaign_parameters():

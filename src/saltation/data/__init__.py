@@ -36,8 +36,9 @@ saltation_layer_invariants.csv
     625, 47-74; Martin & Kok 2017, Sci. Adv. 3, e1602569), Bagnold's (1941)
     focus and threshold ratio, Owen's (1964) roughness coefficient.
 splash_dem3d_250um.nc
-    Not a measurement: the output of this package's 3-D DEM campaign at
-    250 um behind the splash preset ``dem3d-250um`` (per impact and per
+    Not a measurement: the output of this package's 3-D DEM campaign on a
+    sand bed of median 250 um (720 impacts at 0.25-8 m s-1 and 8-30 deg)
+    behind the splash preset ``dem3d-250um`` (per impact and per
     ejected grain, with the fitted parameters as attributes; the command is
     in its ``history`` and in :func:`saltation.splash.family.dem3d_250um`).
 """

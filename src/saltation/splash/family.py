@@ -271,75 +271,90 @@ def kok_renno_2009(g: float, diameter: float) -> SplashParameters:
     )
 
 
-#: grain diameter of the shipped 3-D DEM campaign behind ``dem3d-250um``, m
+#: grain diameter of the shipped 3-D DEM campaign behind ``dem3d-250um``, m (the bed's median)
 DEM3D_250UM_DIAMETER = 250e-6
 #: impacts of that campaign
-DEM3D_250UM_IMPACTS = 192
+DEM3D_250UM_IMPACTS = 720
 #: the command that ran the campaign and fitted ``dem3d-250um`` (its output ships as
-#: ``saltation/data/splash_dem3d_250um.nc``); the campaign ran with the 3-D time step T/50 and the earliest
-#: quiet stop 2 ms sqrt(D / 1 mm) = 1 ms of that time, which :data:`DEM3D_250UM_TOML` sets (later versions
-#: default to T/20 and 0.3 ms in 3-D)
+#: ``saltation/data/splash_dem3d_250um.nc``), with the 3-D defaults of the DEM (time step T/20 of the shortest
+#: contact, earliest quiet stop 0.6 ms sqrt(D / 1 mm))
 DEM3D_250UM_COMMAND = ("saltation splash --config dem3d-250um.toml --dimensions 3 --diameter 250e-6 "
-                       "--speeds 1,2,3,4,5,6,7,8 --angles 8,15,30 --beds 1 --impacts 8 --seed 0 --workers 2 "
-                       "-o splash3d-250um.nc")
-#: the file ``dem3d-250um.toml`` of :data:`DEM3D_250UM_COMMAND`
-DEM3D_250UM_TOML = "[dem]\ndimensions = 3\ntime_step_fraction = 0.02\nquiet_after = 0.001\n"
+                       "--speeds 0.25,0.37,0.54,0.79,1.17,1.71,2.52,3.7,5.44,8 --angles 8,15,30 --beds 2 --impacts 12 "
+                       "--seed 0 --workers 2 --no-figures -o splash3d-250um.nc")
+#: the file ``dem3d-250um.toml`` of :data:`DEM3D_250UM_COMMAND`: a natural, well-sorted sand bed (log-normal
+#: diameters of geometric standard deviation 1.18, the bed of the sand validation in docs/dem.md), poured with
+#: contacts 100 times softer and settled again with the real ones
+DEM3D_250UM_TOML = "[dem]\ndimensions = 3\nsize_spread = 1.18\nsettle_stiffness_ratio = 0.01\n"
 
 
 def dem3d_250um() -> SplashParameters:
-    """The splash function fitted from this package's 3-D DEM of 250 um quartz spheres (grain properties alone).
+    """The splash function fitted from this package's 3-D DEM of a 250 um quartz sand bed (grain properties alone).
 
-    Campaign: 850 spheres of 250 um, 2650 kg m-3, in a periodic box of
-    10.25 D x 10.25 D over a frozen layer with an absorbing floor, the
-    source's contact constants (hooke, k_n = 1e4 N m-1, e = 0.7, mu = 0.5),
-    time step T/50, 8 impact speeds (1-8 m s-1, i.e. 20-161 sqrt(g D)) x 3
-    angles (8, 15 and 30 deg) x 1 bed x 8 impacts = 192 impacts, run and
-    fitted by :data:`DEM3D_250UM_COMMAND` with :data:`DEM3D_250UM_TOML`
-    (bit-identical for any number of workers; 37 min wall, 10 min of CPU in
-    the parent plus the workers', on two heavily shared cores). Its output
-    ships as ``saltation/data/splash_dem3d_250um.nc``; a test refits it and
-    checks these values. 95 % bootstrap intervals (200 replicates over impacts
-    within each speed and angle):
+    Campaign: 850 quartz spheres (2650 kg m-3) of log-normal diameters with
+    median 250 um and geometric standard deviation 1.18 (a natural,
+    well-sorted sand; docs/dem.md says why not one size), impactor of the
+    median size, in a periodic box of 10.25 D x 10.25 D over a frozen layer
+    with an absorbing floor, the source's contact constants (hooke,
+    k_n = 1e4 N m-1, e = 0.7, mu = 0.5) and the 3-D defaults (time step
+    T/20, earliest quiet stop 0.3 ms at 250 um); 10 impact speeds
+    log-spaced over 0.25-8 m s-1 (5-161 sqrt(g D): the 0.4-1.7 m s-1 at which
+    the model's steady layers impact, and the faster impacts of the
+    wind-tunnel measurements) x 3 angles (8, 15 and 30 deg) x 2 beds x 12
+    impacts = 720 impacts, run and fitted by :data:`DEM3D_250UM_COMMAND` with
+    :data:`DEM3D_250UM_TOML` (bit-identical for any number of workers;
+    47 min wall and 918 s of CPU on two heavily shared cores, one of the two
+    beds taken from the cache). Its output ships as
+    ``saltation/data/splash_dem3d_250um.nc``; a test refits it and checks
+    these values. 95 % bootstrap intervals (200 replicates over impacts
+    within each speed and angle; ``python docs/make_dem3d_fit.py``):
 
     ======================================  =========  ==================
     parameter                               value      interval
     ======================================  =========  ==================
-    rebound probability p_max               1.000      0.990-1.000
-    its speed scale v_p (sqrt(g D))         9.676      0-12.78
-    rebound speed ratio b (at 0 deg)        0.5510     0.4952-0.5998
-    its fall with sin(angle) k_b            0.2917     0.1352-0.4479
-    its width c                             0.2460     0.2260-0.2641
-    rebound angle (deg)                     46.71      43.69-49.89
-    ejecta coefficient f                    0.009406   0.004339-0.01931
-    ejecta exponent of speed n_e            1.617      1.463-1.776
-    ejecta exponent of sin(angle) n_a       0.1648     0.04305-0.2856
-    ejection speed coefficient h            3.438      2.529-4.845
-    ejection speed exponent m_e             0.08339    0.0116-0.1476
-    ejection angle (deg)                    78.95      78.19-79.70
+    rebound probability p_max               0.9407     0.9125-0.9665
+    its speed scale v_p (sqrt(g D))         6.129      4.333-7.550
+    its threshold x_r (sqrt(g D))           0          0-1.311
+    rebound speed ratio b (at 0 deg)        0.6378     0.6171-0.6610
+    its fall with sin(angle) k_b            0.2771     0.2227-0.3493
+    its width c                             0.1662     0.1558-0.1776
+    rebound angle (deg)                     38.12      36.61-39.60
+    ejecta coefficient f                    0.005993   0.002551-0.01174
+    ejecta exponent of speed n_e            1.705      1.554-1.871
+    ejecta exponent of sin(angle) n_a       0.2493     0.1207-0.3654
+    ejection threshold x_t (sqrt(g D))      4.767      2.210-6.738
+    ejection speed coefficient h            3.294      2.602-4.191
+    ejection speed exponent m_e             0.07284    0.01984-0.1234
+    ejection angle (deg)                    77.89      77.04-78.63
     ======================================  =========  ==================
 
-    One bed with the same aim points at every speed: the impacts of one
-    angle are correlated across speeds, so the intervals are those of this
-    bed, not of the bed-to-bed spread. Parameters are in units of
-    sqrt(g D), so they carry to other grain sizes (docs/theory.md); they were
-    not fitted to any measured splash (docs/dem.md compares them with
-    Beladjine et al. 2007 and Rice et al. 1995).
+    The rebound probability falls from 0.94-1 at the fast impacts to 0.57
+    at 0.25 m s-1, as the family's form does without a threshold (x_r = 0);
+    no grain is ejected at 0.25 m s-1, and the ejection threshold x_t
+    (0.236 m s-1, just below) carries that zero (5e-4 ejecta there, where the
+    form without a threshold gives 0.04). Parameters are in units of sqrt(g D),
+    so they carry to other grain sizes (docs/theory.md); they were not
+    fitted to any measured splash (docs/dem.md compares them with Beladjine
+    et al. 2007 and Rice et al. 1995). Earlier versions shipped under this
+    name a fit of a monodisperse bed at 1-8 m s-1 made with older DEM
+    settings (docs/dem.md gives its values).
     """
     return SplashParameters(
-        rebound_probability_max=1.0,
-        rebound_probability_scale=9.676,
-        rebound_speed_ratio_mean=0.5510,
-        rebound_speed_ratio_width=0.2460,
-        rebound_angle=46.71,
-        ejecta_number_coefficient=0.009406,
-        ejecta_number_exponent=1.617,
-        ejection_speed_coefficient=3.438,
-        ejection_speed_exponent=0.08339,
-        ejection_angle=78.95,
-        rebound_speed_ratio_angle_slope=0.2917,
-        ejecta_number_angle_exponent=0.1648,
+        rebound_probability_max=0.9407,
+        rebound_probability_scale=6.129,
+        rebound_speed_ratio_mean=0.6378,
+        rebound_speed_ratio_width=0.1662,
+        rebound_angle=38.12,
+        ejecta_number_coefficient=0.005993,
+        ejecta_number_exponent=1.705,
+        ejection_speed_coefficient=3.294,
+        ejection_speed_exponent=0.07284,
+        ejection_angle=77.89,
+        rebound_speed_ratio_angle_slope=0.2771,
+        ejecta_number_angle_exponent=0.2493,
+        rebound_probability_threshold=0.0,
+        ejecta_number_threshold=4.767,
         name="dem3d-250um",
-        source="3-D DEM of 250 um quartz spheres, this package (docs/dem.md): " + DEM3D_250UM_COMMAND,
+        source="3-D DEM of a 250 um quartz sand bed, this package (docs/dem.md): " + DEM3D_250UM_COMMAND,
     )
 
 
