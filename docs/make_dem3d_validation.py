@@ -58,10 +58,18 @@ def _campaign(kw: dict, dims: int, speeds, angles, beds: int, impacts: int, work
     else:
         base.update(dimensions=3)
     p = DemParameters(**base)
-    t0 = time.process_time()
+    t0 = _cpu()
     w0 = time.perf_counter()
     ds = run_campaign(p, speeds, angles, beds, impacts, seed=0, workers=workers)
-    return ds, time.process_time() - t0, time.perf_counter() - w0
+    return ds, _cpu() - t0, time.perf_counter() - w0
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and of its finished worker processes (``--workers`` > 1 runs the impacts there)."""
+    import resource
+
+    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def _summary(ds) -> dict:
