@@ -1,4 +1,4 @@
-"""Step control of the trajectory integration: the near-bed step, lengthened aloft (trajectory.aloft_step_factor)."""
+"""Step control of the trajectory integration: the near-bed step, lengthened aloft (trajectory.aloft_step_factor, 3 by default)."""
 
 from __future__ import annotations
 
@@ -126,7 +126,7 @@ def test_response_to_a_step_does_not_depend_on_when_it_comes():
 
 
 def test_default_and_range():
-    assert st.Config().trajectory.aloft_step_factor == 1.0
+    assert st.Config().trajectory.aloft_step_factor == 3.0
     for bad in (0.5, 11.0, float("nan")):
         with pytest.raises(InputError) as exc:
             st.Config.from_dict({"trajectory": {"aloft_step_factor": bad}})

@@ -171,6 +171,19 @@ def _accel(s, uu, ww, u_nodes, nz, dlnz, ustar_top, kappa, D, rho_p, rho_a, nu, 
 
 
 @njit(cache=True)
+def _accel_default_law(s, uu, ww, u_nodes, nz, dlnz, ustar_top, kappa, ck, c24, dnu, g):
+    """:func:`_accel` for the default drag law with its constants taken once per trajectory:
+    K = ck (c24 + |U_rel| (6 / (1 + sqrt(|U_rel| dnu)) + 0.4)), ck = 3 rho_a / (4 rho_p D) (m-1),
+    c24 = 24 nu / D (m s-1), dnu = D / nu (s m-1). Equal to :func:`_accel` to round-off."""
+    uw = wind_at(s, u_nodes, nz, dlnz, ustar_top, kappa)
+    rx = uw - uu
+    rz = -ww
+    vrel = math.sqrt(rx * rx + rz * rz)
+    K = ck * (c24 + vrel * (6.0 / (1.0 + math.sqrt(vrel * dnu)) + 0.4))
+    return K * rx, K * rz - g
+
+
+@njit(cache=True)
 def _accel_full(s, h, uu, ww, up, wp, omega, u_nodes, nz, dlnz, ustar_top, kappa, D, rho_p, rho_a, nu, g, law,
                 lift):
     """Acceleration (m s-2) with the optional forces: a turbulent fluctuation (up, wp) (m s-1) of the
@@ -317,6 +330,13 @@ def integrate_hop(
         up = sig_u * noise[0, 0]
         wp = sig_w * noise[0, 1]
     omega = spin0
+    # weight and drag only, the default drag law: its constants once per trajectory, and the node
+    # coordinate with a multiplication (equal to the general path to round-off)
+    fast = plain and law == 0
+    ck = 0.75 * rho_a / (rho_p * D)
+    c24 = 24.0 * nu / D
+    dnu = D / nu
+    idlnz = 1.0 / dlnz
     # stiff drag: an explicit step is stable only while K dt < 2 (Heun; 2.8 for RK4), K the drag rate;
     # where K can exceed 1 / dt (fast winds, fine or light grains) the steps are cut to 1 / K_max
     dt_aloft = aloft * dt_bed
@@ -335,7 +355,9 @@ def integrate_hop(
         # the logarithm of each height is taken once: the end of one step is
         # the start of the next, and its node coordinate serves both the
         # wind lookup and the cell index
-        if plain:
+        if fast:
+            a1x, a1z = _accel_default_law(sz, u, w, u_nodes, nz, dlnz, ustar_top, kappa, ck, c24, dnu, g)
+        elif plain:
             a1x, a1z = _accel(sz, u, w, u_nodes, nz, dlnz, ustar_top, kappa, D, rho_p, rho_a, nu, g, law)
         else:
             a1x, a1z = _accel_full(sz, z, u, w, up, wp, omega, u_nodes, nz, dlnz, ustar_top, kappa, D, rho_p, rho_a,
@@ -345,7 +367,10 @@ def integrate_hop(
             z2 = z + dt * w
             u2 = u + dt * a1x
             w2 = w + dt * a1z
-            if plain:
+            if fast:
+                a2x, a2z = _accel_default_law((math.log(z2) - lnz0) * idlnz if z2 > 0.0 else -1.0, u2, w2, u_nodes,
+                                              nz, dlnz, ustar_top, kappa, ck, c24, dnu, g)
+            elif plain:
                 a2x, a2z = _accel(node_coordinate(z2, lnz0, dlnz), u2, w2, u_nodes, nz, dlnz, ustar_top, kappa, D, rho_p, rho_a, nu, g, law)
             else:
                 a2x, a2z = _accel_full(node_coordinate(z2, lnz0, dlnz), z2, u2, w2, up, wp, omega, u_nodes, nz, dlnz,
@@ -387,7 +412,7 @@ def integrate_hop(
             u_im = u + du
             w_im = w + phi * (wn - w)
             break
-        szn = node_coordinate(zn, lnz0, dlnz)
+        szn = (math.log(zn) - lnz0) * idlnz if fast else node_coordinate(zn, lnz0, dlnz)
         if z < zn:
             _deposit(z, zn, cell_of(sz, nz), cell_of(szn, nz), dt, un - u, xn - x, z_nodes, nz, T, P, Q)
         else:

@@ -202,7 +202,7 @@ class TrajectoryConfig(_Section):
     )
     steps_per_hop: int = Field(100, ge=10, le=10000, description="integration steps per vacuum hop time (the step near the bed)", json_schema_extra={"unit": "1"})
     aloft_step_factor: float = Field(
-        1.0, ge=1.0, le=10.0,
+        3.0, ge=1.0, le=10.0,
         description="integration step above 0.3 of the vacuum hop height, in units of the near-bed step (1: one step throughout)",
         json_schema_extra={"unit": "1"},
     )

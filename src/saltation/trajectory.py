@@ -192,8 +192,8 @@ def force_options(
         Integration step above the near-bed layer (heights above
         ``NEAR_BED_FRACTION`` = 0.3 of the vacuum hop height) as a multiple
         (>= 1) of the near-bed step t_vac / ``steps_per_hop``; 1: one step
-        throughout (``trajectory.aloft_step_factor`` of the model, 1 by
-        default).
+        throughout (the default here; ``trajectory.aloft_step_factor`` of
+        the model is 3 by default).
 
     Returns
     -------

@@ -177,17 +177,25 @@ def run_steps(
                 b_ = (n - nk) % hist_len
                 for j in range(nz):
                     prof[k, j] = (u_c[j] + hist[a_, j] - hist[b_, j]) / nk
-            # a class whose wind has not changed by more than reuse_tol u*
-            # at any node since its trajectory was last integrated keeps it
+            # a class keeps its trajectory while the wind it sees has changed, at
+            # every node since the trajectory was last integrated, by less than
+            # reuse_tol u* divided by the class's share of the grains' momentum
+            # uptake and of the airborne grains (reuse_share)
             lim = reuse_tol * ustar
+            mom_tot = 0.0
+            for k in range(ncls):
+                mom_tot += rate[k] * abs(stats[k, 3] - u0[k])
             for k in range(ncls):
                 # stop at the first node that changed by more (a NaN, before the first
                 # integration, counts as a change)
                 todo[k] = seen[k, 0] != seen[k, 0]
+                lim_k = lim
+                if not todo[k] and lim > 0.0:
+                    lim_k = lim / reuse_share(rate[k] * abs(stats[k, 3] - u0[k]), mom_tot, airborne[k], air_total)
                 if not todo[k]:
                     for j in range(nz):
                         e = abs(prof[k, j] - seen[k, j])
-                        if e > lim or e != e:
+                        if e > lim_k or e != e:
                             todo[k] = True
                             break
                 if todo[k]:
@@ -296,6 +304,26 @@ def schedule_launch(R, k, n, s, nl, spread):
         frac = si - f
         R[k, (n + f) % ring] += (1.0 - frac) * share
         R[k, (n + f + 1) % ring] += frac * share
+
+
+@njit(cache=True)
+def reuse_share(momentum, momentum_total, grains, grains_total):
+    """Weight of one class in the reuse test of its trajectory: the larger of its share of the grains'
+    momentum uptake (``momentum`` of ``momentum_total``, m-2 s-1 x m s-1) and of the airborne grains
+    (``grains`` of ``grains_total``, m-2); at least 1e-300.
+
+    A class's trajectory is kept while the wind it sees has moved by less than
+    the reuse tolerance times u* divided by this share: the error that a
+    stale trajectory makes in the force on the air, in the flux and in the
+    splash it feeds is its error per grain times its share, so this bounds
+    each class's contribution by the same amount, and a class that carries
+    one grain in 10^4 is not integrated again every step for a wind change
+    that it passes on 10^4 times weaker.
+    """
+    share = momentum / momentum_total if momentum_total > 0.0 else 0.0
+    if grains_total > 0.0 and grains / grains_total > share:
+        share = grains / grains_total
+    return share if share > 1e-300 else 1e-300
 
 
 @njit(cache=True)
