@@ -229,7 +229,7 @@ class TrajectoryConfig(_Section):
     )
     reuse_tolerance: float = Field(
         1e-5, ge=0.0, le=0.1,
-        description="a class keeps its trajectory while the wind it sees changes by less than this fraction of u* at every height (0: integrate every step)",
+        description="a class keeps its trajectory while the wind it sees changes by less than this fraction of u*, divided by the class's share of the grains, at every height (0: integrate every step)",
         json_schema_extra={"unit": "1"},
     )
     bin_spread: Literal["similarity", "none"] = Field(
