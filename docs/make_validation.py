@@ -172,7 +172,7 @@ def default_choice(ranked: list[str], npass: dict[str, int], V: dict[str, dict[s
                 f"within {WITHIN:.0%}); {keep}.")
     why = {
         "kok-renno-2009": "COMSALT's splash fails outside 0.25 mm sand (above)",
-        "dem3d-250um": "`dem3d-250um` is the fit of a 3-D DEM of 250 um quartz spheres, while a default holds for "
+        "dem3d-250um": "`dem3d-250um` is the fit of a 3-D DEM of a bed of 250 um quartz sand, while a default holds for "
                        "every grain size and planetary preset the package supports, and no comparison here tests it "
                        "outside quartz sand on Earth",
         "2-D DEM fit": "the 2-D DEM fit is no named splash function (a file of docs/dem.md)",
@@ -531,10 +531,11 @@ def main() -> None:  # noqa: C901 - one script, one table
                 "No column of the table meets the aim (the verdict above): no splash function, and no optional "
                 "force, gives flux, e-folding height and near-bed wind all within "
                 f"{WITHIN:.0%} of the measurements with one set of parameters.")
-    ranked = sorted(cols, key=lambda lab: aim_distance(rows, groups, lab))
     npass = {lab: sum(bool(passes(v[lab])) for n, _, v in rows if groups[n] in AIM) for lab in cols}
+    nrows = sum(groups[n] in AIM for n, _, _ in rows)
+    ranked = sorted(cols, key=lambda lab: (-npass[lab], aim_distance(rows, groups, lab)))
     default_text = default_choice(ranked, npass, V)
-    rank_text = ", ".join(f"`{lab}` {aim_distance(rows, groups, lab):.2f}" for lab in ranked)
+    rank_text = ", ".join(f"`{lab}` {npass[lab]} of {nrows} ({aim_distance(rows, groups, lab):.2f})" for lab in ranked)
     d3 = "dem3d-250um"
     dem3d_text = "" if d3 not in V[hn] else (
         f"- the package's 3-D DEM fit (`{d3}`) gives {V['wind-tunnel flux laws, D = 0.25 mm'][d3]:.2f} and "
@@ -696,8 +697,9 @@ and with `kok-renno-2009`:
 
 ## Choice of the defaults
 
-{aim_text} Ranked by the log-RMS factor of the aim's rows (1 = every
-row exact): {rank_text}.
+{aim_text} The splash functions ranked by the number of the aim's rows
+within {within} (the aim's own measure), then by the log-RMS factor of
+those rows (in brackets; 1 = every row exact): {rank_text}.
 
 - with `anderson-haff` the flux is within 20 % of the wind-tunnel laws, but
   the e-folding height is a fifth of the field's, the near-bed grain speed
@@ -746,13 +748,17 @@ Nothing was tuned to any row.
   source itself expected, a 3-D bed captures slow grains and ejects fewer:
   not an error of the trajectories or the wind, and not to be fixed by
   tuning the splash's constants. The package's 3-D DEM fit
-  (`dem3d-250um`, impacts of 1-8 m/s) captures more but still reaches
-  R = 1 at 0.61 m/s, below its slowest simulated impact, and its layer is
-  pinned at 0.65 m/s: as slow near the bed as the source's. What is needed
-  is a splash measured at the impact speeds of the steady layer (a DEM
-  campaign down to a few sqrt(g D)); COMSALT's, calibrated on 3-D
-  experiments with few ejecta and the capture of slow grains, reaches
-  R = 1 at 25 sqrt(g D) and holds the near-bed grain speed and wind.
+  (`dem3d-250um`, from impacts of 0.25-8 m/s on a bed of 250 um sand, so
+  measured down to the impact speeds of the layer) captures slow grains
+  (its rebound probability falls to 0.57 at 0.25 m/s) and reaches R = 1 at
+  0.73 m/s (14.8 sqrt(g D)) inside its campaign; its layer impacts at
+  0.78-0.79 m/s, and its near-bed grains are faster than with the source's
+  splash (0.53-0.59 m/s at 2.5 mm) but still 0.56 of the measured. At
+  the impact speeds of the layer the package's 3-D bed thus still returns
+  more grains per impact than COMSALT's splash (R at 1 m/s: 1.21 against
+  0.86), which, calibrated on 3-D experiments with few ejecta and the
+  capture of slow grains, reaches R = 1 at 25 sqrt(g D) and holds the
+  near-bed grain speed and wind.
 - The model's flux e-folding height (a fit of ln q over the cells above the
   peak down to 1 % of it) grows with u* with every splash (by 1.4-2.2 times
   from 0.3 to 0.6 m/s), against the measured invariance: the mean impact
