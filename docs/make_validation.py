@@ -630,7 +630,7 @@ a 0.5 m/s lift-off, within the 100-300 rev/s that White & Schulz 1977, *J.
 Fluid Mech.* 81, 497-512, filmed), and turbulent fluctuations
 (`trajectory.turbulence = "langevin"`). Every other named splash function
 appears as a column by itself: `dem3d-250um`, the fit of the package's 3-D
-DEM of 250 um quartz spheres ([dem.md](dem.md)).
+DEM of a bed of 250 um quartz sand, impacts of 0.25-8 m/s ([dem.md](dem.md)).
 
 Figures: field fluxes ![Namikas](img/val-flux-namikas.png)
 ![Greeley](img/val-flux-greeley.png); wind-tunnel laws
