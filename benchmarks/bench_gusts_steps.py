@@ -43,14 +43,15 @@ def steady(factor: float, reuse: float, ustar: float) -> tuple[float, float]:
 
 def step(factor: float, reuse: float, a: float, b: float) -> tuple[float, float]:
     """Flux 0.1 s after a step of u* from ``a`` to ``b`` (kg m-1 s-1) and the e-folding time (s)."""
+    from saltation.experiments.response import crossing_time
+
     m = model(factor, reuse, a, max(a, b))
     m.spin_up(a, 30.0)
     q0 = m.mass_flux
     q = m.advance(np.full(m.steps_for(3.0), b)).mass_flux
-    frac = (q - q0) / (q[-1] - q0)
-    i = int(np.argmax(frac >= 1.0 - math.exp(-1.0)))
-    before = frac[i - 1] if i else 0.0
-    t_e = m.dt * (i + (1.0 - math.exp(-1.0) - before) / (frac[i] - before))
+    # the e-folding time: 1 - 1/e of the change covered, from the step at t = 0 (flux sample k at (k + 1) dt)
+    frac = np.concatenate(([0.0], (q - q0) / (q[-1] - q0)))
+    t_e = crossing_time(m.dt * np.arange(frac.size), frac, 1.0 - math.exp(-1.0))
     return float(q[int(round(0.1 / m.dt)) - 1]), float(t_e)
 
 

@@ -9,6 +9,7 @@ import pytest
 
 import saltation as st
 from saltation.errors import InputError
+from saltation.experiments.response import crossing_time
 from saltation.model import SaltationModel
 from saltation.trajectory import force_options, trajectories
 from saltation.wind import log_law
@@ -90,10 +91,9 @@ def _step_response(factor, up=True, delay=0):
         m.advance(np.full(delay, a))
     q0 = m.mass_flux
     q = m.advance(np.full(m.steps_for(2.0), b)).mass_flux
-    frac = (q - q0) / (q[-1] - q0)
-    i = int(np.argmax(frac >= 1.0 - math.exp(-1.0)))
-    before = frac[i - 1] if i else 0.0
-    t_e = m.dt * (i + (1.0 - math.exp(-1.0) - before) / (frac[i] - before))
+    # the e-folding time: 1 - 1/e of the change covered, from the step at t = 0 (flux sample k at (k + 1) dt)
+    frac = np.concatenate(([0.0], (q - q0) / (q[-1] - q0)))
+    t_e = crossing_time(m.dt * np.arange(frac.size), frac, 1.0 - math.exp(-1.0))
     return float(q[int(round(0.1 / m.dt)) - 1]), t_e
 
 
