@@ -15,9 +15,12 @@ and the numbers of the two are checked to be identical:
   time given).
 
 Target: every 2-worker speed-up at least 1.7x. On a machine shared with
-other work the speed-up reads low; the CPU load is printed beside it.
+other work the speed-up reads low; the CPU load is printed beside it. Each
+sweep runs ``--repeat`` times on each worker count (a fresh pool every time)
+and the speed-up is the ratio of the fastest times; the slowest are printed
+beside them, since a sweep of a few seconds varies from run to run.
 
-    python benchmarks/bench_sweeps.py [--points 20] [--only fluxlaw,response,hysteresis,gusts]
+    python benchmarks/bench_sweeps.py [--points 20] [--repeat 3] [--only fluxlaw,response,hysteresis,gusts]
 """
 
 from __future__ import annotations
@@ -57,20 +60,26 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--points", type=int, default=20)
     ap.add_argument("--only", default="fluxlaw,response,hysteresis,gusts")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per worker count; the fastest is compared")
     args = ap.parse_args()
     warm_kernels()
     sweeps = _sweeps(args.points)
     for name in args.only.split(","):
         fn, var, what = sweeps[name]
-        times, out = {}, {}
+        times, slowest, out = {}, {}, {}
         for w in (1, 2):
-            t0 = time.perf_counter()
-            out[w] = fn(w)
-            times[w] = time.perf_counter() - t0
+            runs = []
+            for _ in range(max(1, args.repeat)):
+                t0 = time.perf_counter()
+                out[w] = fn(w)
+                runs.append(time.perf_counter() - t0)
+            times[w], slowest[w] = min(runs), max(runs)
         same = np.array_equal(out[1][var].values, out[2][var].values, equal_nan=True)
         load = os.getloadavg()[0]
         print(f"{name:10s} ({what}): 1 worker {times[1]:6.2f} s, 2 workers {times[2]:6.2f} s, "
               f"speed-up {times[1] / times[2]:.2f}x (target >= 1.7x); identical: {same}; load average {load:.1f}")
+        if args.repeat > 1:
+            print(f"{'':10s} slowest of {args.repeat}: 1 worker {slowest[1]:6.2f} s, 2 workers {slowest[2]:6.2f} s")
         if name == "fluxlaw":
             print(f"{'':10s} 2-worker flux-law sweep {'meets' if times[2] < 20 else 'misses'} the 20 s target")
 
