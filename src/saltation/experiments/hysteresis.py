@@ -188,6 +188,37 @@ def _loop_dataset(config: Config, ustars: np.ndarray, direction: Sequence[int], 
     return provenance(ds, "hysteresis", config)
 
 
+def _half(config: Config, ustars: np.ndarray, nd: int, half: str, stage_duration: float,
+          extinction_density: float, progress: ProgressCallback | None = None) -> dict[str, Any]:
+    """One half of a loop (u* ``ustars``, m s-1; the first ``nd`` stages are the start and the way down).
+
+    ``half = "down"``: the start and the way down on a fresh model; where the
+    way down leaves grains in the air, the way up continues on the same
+    model and the whole loop is returned. ``half = "up"``: the way up from
+    rest, on a model with a grain-free bed in balance with the last u* of
+    the way down. A run whose ``end_step`` has ``nd`` stages is a way down
+    only, to be followed by :func:`_after` with the way up.
+    """
+    total = len(ustars)
+    if half == "down":
+        m = _loop_model(config, ustars, extinction_density)
+        run = _run_stages(m, config, ustars[:nd], 0, stage_duration, extinction_density, progress, total)
+        if total > nd and not run["at_rest"]:  # grains still in the air: the way up continues from here
+            run = _continued(run, _run_stages(m, config, ustars[nd:], nd, stage_duration, extinction_density,
+                                              progress, total))
+        return run
+    m = _loop_model(config, ustars, extinction_density, initial=float(ustars[nd - 1]))
+    return _run_stages(m, config, ustars[nd:], nd, stage_duration, extinction_density, progress, total)
+
+
+def _whole(down: dict[str, Any], up, nd: int, total: int) -> dict[str, Any]:
+    """The loop from its way down (from :func:`_half`) and ``up()``, the way up from rest, called only when
+    the way down ended at rest (a way down that did not already carries the way up)."""
+    if total > nd and down["end_step"].size == nd:
+        return _after(down, up())
+    return down
+
+
 def hysteresis(
     config: Config | None = None,
     start: float = 1.5,
@@ -246,16 +277,9 @@ def hysteresis(
     uc = model_scales(config).fluid_threshold_shear_velocity
     ustars = np.array(factors) * uc
     nd = 1 + len(down)
-    m = _loop_model(config, ustars, extinction_density)
-    run = _run_stages(m, config, ustars[:nd], 0, stage_duration, extinction_density, progress, len(ustars))
-    if len(ustars) > nd:
-        if run["at_rest"]:
-            m = _loop_model(config, ustars, extinction_density, initial=float(ustars[nd - 1]))
-            run = _after(run, _run_stages(m, config, ustars[nd:], nd, stage_duration, extinction_density, progress,
-                                          len(ustars)))
-        else:
-            run = _continued(run, _run_stages(m, config, ustars[nd:], nd, stage_duration, extinction_density, progress,
-                                              len(ustars)))
+    down = _half(config, ustars, nd, "down", stage_duration, extinction_density, progress)
+    run = _whole(down, lambda: _half(config, ustars, nd, "up", stage_duration, extinction_density, progress), nd,
+                 len(ustars))
     return _loop_dataset(config, ustars, direction, uc, run, stage_duration, extinction_density)
 
 
@@ -289,15 +313,7 @@ def hysteresis_task(params: dict, seed: int) -> xr.Dataset:
     factors, _ = _check_loop(**kw)
     ustars = np.array(factors) * model_scales(cfg).fluid_threshold_shear_velocity
     nd = 1 + len(kw["down"])
-    if half == "down":
-        m = _loop_model(cfg, ustars, kw["extinction_density"])
-        run = _run_stages(m, cfg, ustars[:nd], 0, kw["stage_duration"], kw["extinction_density"])
-        if len(ustars) > nd and not run["at_rest"]:  # grains still in the air: the way up continues from here
-            run = _continued(run, _run_stages(m, cfg, ustars[nd:], nd, kw["stage_duration"], kw["extinction_density"]))
-    else:
-        m = _loop_model(cfg, ustars, kw["extinction_density"], initial=float(ustars[nd - 1]))
-        run = _run_stages(m, cfg, ustars[nd:], nd, kw["stage_duration"], kw["extinction_density"])
-    return _half_dataset(run)
+    return _half_dataset(_half(cfg, ustars, nd, half, kw["stage_duration"], kw["extinction_density"]))
 
 
 def _half_dataset(run: dict[str, Any]) -> xr.Dataset:
@@ -393,9 +409,8 @@ def hysteresis_loops(
     by_key = {t.key: r for t, r in zip(tasks, halves)}
     loops: dict[float, xr.Dataset] = {}
     for d, cfg in zip(dd, cfgs):
-        run = _half_run(by_key[("down", float(d))])
-        if kw["up"] and run["end_step"].size == nd:  # the way down only: the way up from rest follows
-            run = _after(run, _half_run(by_key[("up", float(d))]))
+        run = _whole(_half_run(by_key[("down", float(d))]), lambda d=d: _half_run(by_key[("up", float(d))]), nd,
+                     len(factors))
         uc = model_scales(cfg).fluid_threshold_shear_velocity
         loops[float(d)] = _loop_dataset(cfg, np.array(factors) * uc, direction, uc, run, stage_duration,
                                         extinction_density)
